@@ -1,0 +1,361 @@
+//! Time integrators, written once against [`Dynamics`], the one trait an engine implements.
+//!
+//! An engine says how fast its state changes (accelerations, and the rate of specific
+//! energy if it integrates an energy equation); the integrators here advance any engine.
+
+use crate::error::{CoreError, Result};
+use crate::state::ParticleState;
+use crate::vector::Vector;
+use serde::{Deserialize, Serialize};
+
+/// Rates of change of a state, filled by [`Dynamics::compute_rates`].
+#[derive(Clone, Debug, Default)]
+pub struct Rates<const D: usize> {
+    /// `dv/dt` per particle.
+    pub accelerations: Vec<Vector<D>>,
+    /// `de/dt` per particle; empty unless the engine evolves specific energy.
+    pub energy_rates: Vec<f64>,
+}
+
+impl<const D: usize> Rates<D> {
+    /// Rates sized for `n` particles.
+    pub fn new(n: usize, with_energy: bool) -> Self {
+        Self {
+            accelerations: vec![Vector::<D>::zeros(); n],
+            energy_rates: if with_energy { vec![0.0; n] } else { Vec::new() },
+        }
+    }
+}
+
+/// What an engine computes besides the rates in one evaluation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Evaluation {
+    /// Potential energy (MD) or internal energy `sum m e` (SPAM).
+    pub potential_energy: f64,
+    /// The configurational virial `sum_pairs r_ij . F_ij`, for the pressure.
+    pub virial: f64,
+}
+
+/// The one trait an engine implements so the integrators can advance it.
+pub trait Dynamics<const D: usize> {
+    /// Computes the rates for `state` (positions, velocities, and specific energy if the
+    /// engine evolves it). An engine may write per-particle fields it needs on the way
+    /// (SPAM writes the density).
+    fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()>;
+
+    /// Energies, virial and per-particle fields (density, specific energy) of `state`, which
+    /// is the state of the last [`compute_rates`](Self::compute_rates) call. Kept apart from
+    /// the rates so that work only observables need is done only when they are sampled.
+    fn observe(&mut self, state: &mut ParticleState<D>) -> Result<Evaluation>;
+
+    /// Whether `state.specific_energy` is an evolved variable (an energy equation) rather than
+    /// a function of the configuration.
+    fn evolves_specific_energy(&self) -> bool {
+        false
+    }
+
+    /// Called after each completed step: apply walls, wrap and rebuild neighbour lists.
+    fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()>;
+
+    /// How many times the engine has built its neighbour list (for benchmarks).
+    fn neighbour_builds(&self) -> u64 {
+        0
+    }
+
+    /// Entries in the engine's neighbour list (for benchmarks).
+    fn neighbour_entries(&self) -> usize {
+        0
+    }
+}
+
+/// Which integrator a scene asks for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorKind {
+    /// Velocity Verlet (kick-drift-kick), second order, symplectic.
+    VelocityVerlet,
+    /// Leapfrog with half-step velocities, second order, symplectic.
+    Leapfrog,
+    /// Classic fourth-order Runge-Kutta, as Hoover uses.
+    Rk4,
+}
+
+impl IntegratorKind {
+    /// The scene spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            IntegratorKind::VelocityVerlet => "velocity-verlet",
+            IntegratorKind::Leapfrog => "leapfrog",
+            IntegratorKind::Rk4 => "rk4",
+        }
+    }
+
+    /// Parses the scene spelling.
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "velocity-verlet" | "verlet" | "vv" => Ok(Self::VelocityVerlet),
+            "leapfrog" => Ok(Self::Leapfrog),
+            "rk4" | "runge-kutta" => Ok(Self::Rk4),
+            other => Err(CoreError::invalid(
+                "integrator",
+                format!("one of velocity-verlet, leapfrog, rk4; got {other:?}"),
+            )),
+        }
+    }
+
+    /// A fresh integrator of this kind.
+    pub fn build<const D: usize>(self) -> Integrator<D> {
+        Integrator::new(self)
+    }
+}
+
+/// A time integrator with whatever it carries between steps.
+#[derive(Clone, Debug)]
+pub struct Integrator<const D: usize> {
+    kind: IntegratorKind,
+    rates: Rates<D>,
+    /// Rates at the current state are known (velocity Verlet and leapfrog reuse them).
+    primed: bool,
+    /// Leapfrog's velocities at the half step ahead of the positions.
+    half_velocities: Vec<Vector<D>>,
+    half_energies: Vec<f64>,
+    scratch: Option<Box<Rk4Scratch<D>>>,
+    /// The engine's last rate evaluation was at the current state.
+    rates_current: bool,
+}
+
+#[derive(Clone, Debug)]
+struct Rk4Scratch<const D: usize> {
+    stage: ParticleState<D>,
+    k: [Rates<D>; 4],
+}
+
+impl<const D: usize> Integrator<D> {
+    /// A fresh integrator.
+    pub fn new(kind: IntegratorKind) -> Self {
+        Self {
+            kind,
+            rates: Rates::default(),
+            primed: false,
+            half_velocities: Vec::new(),
+            half_energies: Vec::new(),
+            scratch: None,
+            rates_current: false,
+        }
+    }
+
+    /// The kind.
+    pub fn kind(&self) -> IntegratorKind {
+        self.kind
+    }
+
+    /// Forgets what was carried between steps; call after changing the state or the engine.
+    pub fn reset(&mut self) {
+        self.primed = false;
+        self.rates_current = false;
+    }
+
+    /// Observes the engine at the current state: energies and fresh per-particle fields.
+    /// Velocity Verlet and leapfrog end each step with the rates of the new state, so this
+    /// costs only the observation; after RK4 (whose last evaluation is at a stage) the
+    /// rates are evaluated again first.
+    pub fn evaluate(
+        &mut self,
+        dynamics: &mut (impl Dynamics<D> + ?Sized),
+        state: &mut ParticleState<D>,
+    ) -> Result<Evaluation> {
+        self.ensure_sizes(state.len(), dynamics.evolves_specific_energy());
+        if !self.rates_current {
+            dynamics.compute_rates(state, &mut self.rates)?;
+            self.rates_current = true;
+            if self.kind != IntegratorKind::Rk4 {
+                self.primed = true;
+            }
+        }
+        dynamics.observe(state)
+    }
+
+    /// The rates at the current state, if known (after [`evaluate`](Self::evaluate) or a
+    /// velocity-Verlet or leapfrog step).
+    pub fn current_rates(&self) -> Option<&Rates<D>> {
+        self.rates_current.then_some(&self.rates)
+    }
+
+    fn ensure_sizes(&mut self, n: usize, with_energy: bool) {
+        if self.rates.accelerations.len() != n || self.rates.energy_rates.is_empty() == with_energy {
+            self.rates = Rates::new(n, with_energy);
+            self.primed = false;
+            self.rates_current = false;
+        }
+    }
+
+    /// Advances `state` by one step of `dt`.
+    pub fn step(
+        &mut self,
+        dynamics: &mut (impl Dynamics<D> + ?Sized),
+        state: &mut ParticleState<D>,
+        dt: f64,
+    ) -> Result<()> {
+        let with_energy = dynamics.evolves_specific_energy();
+        self.ensure_sizes(state.len(), with_energy);
+        match self.kind {
+            IntegratorKind::VelocityVerlet => self.velocity_verlet(dynamics, state, dt)?,
+            IntegratorKind::Leapfrog => self.leapfrog(dynamics, state, dt)?,
+            IntegratorKind::Rk4 => self.rk4(dynamics, state, dt)?,
+        }
+        state.time += dt;
+        state.step += 1;
+        dynamics.end_of_step(state)
+    }
+
+    fn velocity_verlet(
+        &mut self,
+        dynamics: &mut (impl Dynamics<D> + ?Sized),
+        state: &mut ParticleState<D>,
+        dt: f64,
+    ) -> Result<()> {
+        if !self.primed {
+            dynamics.compute_rates(state, &mut self.rates)?;
+            self.primed = true;
+        }
+        let half = 0.5 * dt;
+        kick(&mut state.velocities, &self.rates.accelerations, half);
+        kick_scalar(&mut state.specific_energy, &self.rates.energy_rates, half);
+        drift(&mut state.positions, &state.velocities, dt);
+        dynamics.compute_rates(state, &mut self.rates)?;
+        kick(&mut state.velocities, &self.rates.accelerations, half);
+        kick_scalar(&mut state.specific_energy, &self.rates.energy_rates, half);
+        self.rates_current = true;
+        Ok(())
+    }
+
+    fn leapfrog(
+        &mut self,
+        dynamics: &mut (impl Dynamics<D> + ?Sized),
+        state: &mut ParticleState<D>,
+        dt: f64,
+    ) -> Result<()> {
+        if !self.primed || self.half_velocities.len() != state.len() {
+            if !self.primed {
+                dynamics.compute_rates(state, &mut self.rates)?;
+                self.primed = true;
+            }
+            // Start the staggered velocities half a step ahead: v(dt/2) = v(0) + a(0) dt/2.
+            self.half_velocities.clone_from(&state.velocities);
+            kick(&mut self.half_velocities, &self.rates.accelerations, 0.5 * dt);
+            self.half_energies.clone_from(&state.specific_energy);
+            kick_scalar(&mut self.half_energies, &self.rates.energy_rates, 0.5 * dt);
+        }
+        drift(&mut state.positions, &self.half_velocities, dt);
+        if !self.rates.energy_rates.is_empty() {
+            // The energy equation needs velocities at the new time; the synchronous
+            // estimate v(t) = v(t - dt/2) + a(t - dt) dt/2 is second-order accurate.
+            state.velocities.clone_from(&self.half_velocities);
+            kick(&mut state.velocities, &self.rates.accelerations, 0.5 * dt);
+            state.specific_energy.clone_from(&self.half_energies);
+            kick_scalar(&mut state.specific_energy, &self.rates.energy_rates, 0.5 * dt);
+        }
+        dynamics.compute_rates(state, &mut self.rates)?;
+        // v(t) = v(t - dt/2) + a(t) dt/2 reports the synchronous velocity; the staggered
+        // one advances by a full kick.
+        for ((v, vh), a) in
+            state.velocities.iter_mut().zip(self.half_velocities.iter_mut()).zip(&self.rates.accelerations)
+        {
+            *v = *vh + *a * (0.5 * dt);
+            *vh += *a * dt;
+        }
+        for ((e, eh), r) in state
+            .specific_energy
+            .iter_mut()
+            .zip(self.half_energies.iter_mut())
+            .zip(&self.rates.energy_rates)
+        {
+            *e = *eh + *r * (0.5 * dt);
+            *eh += *r * dt;
+        }
+        self.rates_current = true;
+        Ok(())
+    }
+
+    fn rk4(
+        &mut self,
+        dynamics: &mut (impl Dynamics<D> + ?Sized),
+        state: &mut ParticleState<D>,
+        dt: f64,
+    ) -> Result<()> {
+        let n = state.len();
+        let with_energy = dynamics.evolves_specific_energy();
+        let scratch = self.scratch.get_or_insert_with(|| {
+            Box::new(Rk4Scratch {
+                stage: state.clone(),
+                k: std::array::from_fn(|_| Rates::new(n, with_energy)),
+            })
+        });
+        if scratch.k[0].accelerations.len() != n || scratch.k[0].energy_rates.is_empty() == with_energy {
+            scratch.k = std::array::from_fn(|_| Rates::new(n, with_energy));
+        }
+        let Rk4Scratch { stage, k } = &mut **scratch;
+        // Stage velocities are the k's of the positions, so keep each stage's velocities.
+        let mut stage_velocities: [Vec<Vector<D>>; 4] = Default::default();
+        stage.clone_from(state);
+        for s in 0..4 {
+            if s > 0 {
+                let factor = if s == 3 { dt } else { 0.5 * dt };
+                for i in 0..n {
+                    stage.positions[i] = state.positions[i] + stage_velocities[s - 1][i] * factor;
+                    stage.velocities[i] = state.velocities[i] + k[s - 1].accelerations[i] * factor;
+                }
+                if with_energy {
+                    for i in 0..n {
+                        stage.specific_energy[i] =
+                            state.specific_energy[i] + k[s - 1].energy_rates[i] * factor;
+                    }
+                }
+            }
+            stage_velocities[s].clone_from(&stage.velocities);
+            dynamics.compute_rates(stage, &mut k[s])?;
+        }
+        let sixth = dt / 6.0;
+        for i in 0..n {
+            state.positions[i] += (stage_velocities[0][i]
+                + stage_velocities[1][i] * 2.0
+                + stage_velocities[2][i] * 2.0
+                + stage_velocities[3][i])
+                * sixth;
+            state.velocities[i] += (k[0].accelerations[i]
+                + k[1].accelerations[i] * 2.0
+                + k[2].accelerations[i] * 2.0
+                + k[3].accelerations[i])
+                * sixth;
+        }
+        if with_energy {
+            for i in 0..n {
+                state.specific_energy[i] += (k[0].energy_rates[i]
+                    + 2.0 * k[1].energy_rates[i]
+                    + 2.0 * k[2].energy_rates[i]
+                    + k[3].energy_rates[i])
+                    * sixth;
+            }
+        }
+        self.rates_current = false;
+        Ok(())
+    }
+}
+
+fn kick<const D: usize>(v: &mut [Vector<D>], a: &[Vector<D>], dt: f64) {
+    for (v, a) in v.iter_mut().zip(a) {
+        *v += *a * dt;
+    }
+}
+
+fn kick_scalar(e: &mut [f64], rate: &[f64], dt: f64) {
+    for (e, r) in e.iter_mut().zip(rate) {
+        *e += *r * dt;
+    }
+}
+
+fn drift<const D: usize>(x: &mut [Vector<D>], v: &[Vector<D>], dt: f64) {
+    for (x, v) in x.iter_mut().zip(v) {
+        *x += *v * dt;
+    }
+}

@@ -1,0 +1,30 @@
+//! The shared core of isomorph: everything the SPAM and MD engines have in common.
+//!
+//! - [`kernel`]: Lucy's weight function in 1D, 2D and 3D;
+//! - [`geometry`]: boxes with periodic, open or reflecting axes;
+//! - [`neighbour`] and [`pairs`]: cell + Verlet lists and the pair loops over them;
+//! - [`neighbourhood`]: a box with its list, as an engine holds them;
+//! - [`state`]: structure-of-arrays particle state;
+//! - [`integrator`]: velocity Verlet, leapfrog and RK4 against one [`integrator::Dynamics`] trait;
+//! - [`observables`]: energies, temperature, momentum, virial pressure;
+//! - [`scene`], [`lattice`]: scene files and initial states;
+//! - [`io`], [`runner`]: file formats, the run loop and its outputs.
+
+pub mod error;
+pub mod geometry;
+pub mod integrator;
+pub mod io;
+pub mod kernel;
+pub mod lattice;
+pub mod neighbour;
+pub mod neighbourhood;
+pub mod observables;
+pub mod pairs;
+pub mod rng;
+pub mod runner;
+pub mod scene;
+pub mod state;
+pub mod vector;
+
+pub use error::{CoreError, Result};
+pub use vector::Vector;

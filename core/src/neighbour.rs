@@ -1,0 +1,462 @@
+//! Neighbour search: a cell list feeding a Verlet list with a skin.
+//!
+//! The list holds every pair closer than `cutoff + skin` when it was built, and stays valid
+//! until some particle has moved more than half the skin; [`NeighbourList::ensure`] checks
+//! that and rebuilds. Each entry stores the periodic image shift fixed at build time, so the
+//! pair loops add a shift instead of doing a minimum-image step per pair; this stays right
+//! as long as positions are not wrapped between builds, which is why wrapping happens only
+//! in [`NeighbourList::maintain`], right before a rebuild.
+//!
+//! Order is deterministic: each particle's neighbours come in a fixed scan order (cells of
+//! the stencil in turn, each cell's particles by index), the same whatever the number of
+//! threads that built the list.
+
+use crate::error::{CoreError, Result};
+use crate::geometry::SimulationBox;
+use crate::vector::Vector;
+use rayon::prelude::*;
+
+/// Which pairs a list stores.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ListKind {
+    /// Each pair once, under the lower index (`j > i`): half the pair work, but the
+    /// Newton's-third-law scatter to `j` makes the pair loops serial.
+    Half,
+    /// Each pair under both particles: twice the pair work, no write conflicts, so the
+    /// pair loops run in parallel and give the same bits on any number of threads.
+    Full,
+}
+
+/// Particles per parallel work unit; fixed, so the work split never depends on threads.
+const CHUNK: usize = 512;
+
+/// A Verlet neighbour list in compressed-row form.
+#[derive(Clone, Debug)]
+pub struct NeighbourList<const D: usize> {
+    cutoff: f64,
+    skin: f64,
+    kind: ListKind,
+    capacity: Option<usize>,
+    starts: Vec<u32>,
+    neighbours: Vec<u32>,
+    shift_index: Vec<u8>,
+    shift_table: Vec<Vector<D>>,
+    reference: Vec<Vector<D>>,
+    builds: u64,
+    built: bool,
+    /// Built by `ensure` from positions that `maintain` had not wrapped.
+    built_unwrapped: bool,
+    /// Largest displacement since the build, at the last `maintain`.
+    last_displacement: f64,
+}
+
+impl<const D: usize> NeighbourList<D> {
+    /// A list for interactions of range `cutoff`, kept with `skin`. `capacity`, when set,
+    /// bounds the neighbours per particle: exceeding it is an error, never a silent growth.
+    pub fn new(cutoff: f64, skin: f64, kind: ListKind, capacity: Option<usize>) -> Result<Self> {
+        if !(cutoff.is_finite() && cutoff > 0.0) {
+            return Err(CoreError::invalid("cutoff", format!("a finite range > 0, got {cutoff}")));
+        }
+        if !(skin.is_finite() && skin >= 0.0) {
+            return Err(CoreError::invalid("skin", format!("a finite distance >= 0, got {skin}")));
+        }
+        Ok(Self {
+            cutoff,
+            skin,
+            kind,
+            capacity,
+            starts: vec![0],
+            neighbours: Vec::new(),
+            shift_index: Vec::new(),
+            shift_table: Vec::new(),
+            reference: Vec::new(),
+            builds: 0,
+            built: false,
+            built_unwrapped: false,
+            last_displacement: 0.0,
+        })
+    }
+
+    /// The interaction range.
+    pub fn cutoff(&self) -> f64 {
+        self.cutoff
+    }
+
+    /// The skin.
+    pub fn skin(&self) -> f64 {
+        self.skin
+    }
+
+    /// Half or full.
+    pub fn kind(&self) -> ListKind {
+        self.kind
+    }
+
+    /// How many times the list has been built.
+    pub fn builds(&self) -> u64 {
+        self.builds
+    }
+
+    /// Number of stored entries (pairs for a half list, twice that for a full list).
+    pub fn len(&self) -> usize {
+        self.neighbours.len()
+    }
+
+    /// Whether the list has no entries.
+    pub fn is_empty(&self) -> bool {
+        self.neighbours.is_empty()
+    }
+
+    /// The largest number of entries of any one particle.
+    pub fn max_neighbours(&self) -> usize {
+        self.starts.windows(2).map(|w| (w[1] - w[0]) as usize).max().unwrap_or(0)
+    }
+
+    /// Forces a rebuild at the next [`ensure`](Self::ensure) or [`maintain`](Self::maintain).
+    pub fn invalidate(&mut self) {
+        self.built = false;
+    }
+
+    /// Entries of particle `i`: neighbour indices and their image-shift indices.
+    #[inline(always)]
+    pub fn entries(&self, i: usize) -> (&[u32], &[u8]) {
+        let (a, b) = (self.starts[i] as usize, self.starts[i + 1] as usize);
+        (&self.neighbours[a..b], &self.shift_index[a..b])
+    }
+
+    /// The image shifts that entries refer to by index.
+    #[inline(always)]
+    pub fn shift_table(&self) -> &[Vector<D>] {
+        &self.shift_table
+    }
+
+    /// The neighbours of `i` as (index, shift) pairs, for tests and tools.
+    pub fn neighbours_of(&self, i: usize) -> impl Iterator<Item = (usize, Vector<D>)> + '_ {
+        let (js, ss) = self.entries(i);
+        js.iter().zip(ss).map(move |(&j, &s)| (j as usize, self.shift_table[s as usize]))
+    }
+
+    /// The largest distance any particle has moved since the last build.
+    pub fn max_displacement(&self, positions: &[Vector<D>]) -> f64 {
+        if positions.len() != self.reference.len() {
+            return f64::INFINITY;
+        }
+        positions
+            .par_chunks(CHUNK)
+            .zip(self.reference.par_chunks(CHUNK))
+            .map(|(p, r)| p.iter().zip(r).map(|(a, b)| (a - b).norm_squared()).fold(0.0, f64::max))
+            .reduce(|| 0.0, f64::max)
+            .sqrt()
+    }
+
+    /// Whether some particle has moved more than half the skin since the last build.
+    pub fn needs_rebuild(&self, positions: &[Vector<D>]) -> bool {
+        if !self.built || positions.len() != self.reference.len() {
+            return true;
+        }
+        let limit = 0.25 * self.skin * self.skin;
+        positions
+            .par_chunks(CHUNK)
+            .zip(self.reference.par_chunks(CHUNK))
+            .any(|(p, r)| p.iter().zip(r).any(|(a, b)| (a - b).norm_squared() > limit))
+    }
+
+    /// Rebuilds if needed, without touching the positions. Returns whether it rebuilt.
+    pub fn ensure(&mut self, positions: &[Vector<D>], bx: &SimulationBox<D>) -> Result<bool> {
+        if self.needs_rebuild(positions) {
+            self.build(positions, bx)?;
+            self.built_unwrapped = true;
+            return Ok(true);
+        }
+        Ok(false)
+    }
+
+    /// At a step boundary: if a rebuild is due, or would be due within the next step at the
+    /// rate particles moved during the last one, wraps positions into the periodic box and
+    /// rebuilds. Rebuilding here a step early is what keeps [`ensure`](Self::ensure), which
+    /// cannot wrap, from rebuilding in the middle of a step and then again here.
+    /// Returns whether it rebuilt.
+    pub fn maintain(&mut self, positions: &mut [Vector<D>], bx: &SimulationBox<D>) -> Result<bool> {
+        let moved = self.max_displacement(positions);
+        let growth = (moved - self.last_displacement).max(0.0);
+        self.last_displacement = moved;
+        if !self.built || self.built_unwrapped || moved + 1.5 * growth > 0.5 * self.skin {
+            positions.par_iter_mut().for_each(|x| bx.wrap(x));
+            self.build(positions, bx)?;
+            self.built_unwrapped = false;
+            self.last_displacement = 0.0;
+            return Ok(true);
+        }
+        Ok(false)
+    }
+
+    /// Builds the list from scratch.
+    pub fn build(&mut self, positions: &[Vector<D>], bx: &SimulationBox<D>) -> Result<()> {
+        let n = positions.len();
+        let reach = self.cutoff + self.skin;
+        let grid = CellGrid::new(positions, bx, reach)?;
+        let cells = grid.bin(positions);
+        self.shift_table = shift_table(bx);
+        let reach2 = reach * reach;
+        let kind = self.kind;
+        let periodic: [bool; D] = std::array::from_fn(|a| bx.is_periodic(a));
+        let lengths = *bx.lengths();
+        let half_lengths = lengths * 0.5;
+
+        let chunks: Vec<(Vec<u32>, Vec<u32>, Vec<u8>)> = (0..n)
+            .collect::<Vec<_>>()
+            .par_chunks(CHUNK)
+            .map(|range| {
+                let mut counts = Vec::with_capacity(range.len());
+                let mut nbs = Vec::new();
+                let mut shs = Vec::new();
+                let mut found: Vec<(u32, u8)> = Vec::with_capacity(64);
+                for &i in range {
+                    found.clear();
+                    let xi = positions[i];
+                    grid.for_each_candidate(cells.cell_of[i], &cells, |j| {
+                        let keep = match kind {
+                            ListKind::Half => j > i,
+                            ListKind::Full => j != i,
+                        };
+                        if !keep {
+                            return;
+                        }
+                        let mut d = xi - positions[j];
+                        let mut code = 0usize;
+                        let mut stride = 1usize;
+                        for a in 0..D {
+                            // Positions are within a skin of the box, so one image shift
+                            // either way is all there is (and `round` is a slow libm call).
+                            let mut s = 1usize;
+                            if periodic[a] {
+                                if d[a] > half_lengths[a] {
+                                    d[a] -= lengths[a];
+                                    s = 0;
+                                } else if d[a] < -half_lengths[a] {
+                                    d[a] += lengths[a];
+                                    s = 2;
+                                }
+                            }
+                            code += s * stride;
+                            stride *= 3;
+                        }
+                        if d.norm_squared() < reach2 {
+                            found.push((j as u32, code as u8));
+                        }
+                    });
+                    counts.push(found.len() as u32);
+                    for &(j, s) in &found {
+                        nbs.push(j);
+                        shs.push(s);
+                    }
+                }
+                (counts, nbs, shs)
+            })
+            .collect();
+
+        let total: usize = chunks.iter().map(|c| c.1.len()).sum();
+        self.starts.clear();
+        self.starts.reserve(n + 1);
+        self.starts.push(0);
+        self.neighbours.clear();
+        self.neighbours.reserve(total);
+        self.shift_index.clear();
+        self.shift_index.reserve(total);
+        let mut running = 0u32;
+        for (counts, nbs, shs) in chunks {
+            for c in counts {
+                running += c;
+                self.starts.push(running);
+            }
+            self.neighbours.extend_from_slice(&nbs);
+            self.shift_index.extend_from_slice(&shs);
+        }
+        if let Some(capacity) = self.capacity
+            && let Some((particle, count)) = self
+                .starts
+                .windows(2)
+                .map(|w| (w[1] - w[0]) as usize)
+                .enumerate()
+                .find(|&(_, c)| c > capacity)
+        {
+            self.built = false;
+            return Err(CoreError::NeighbourOverflow { particle, count, capacity });
+        }
+        self.reference.clear();
+        self.reference.extend_from_slice(positions);
+        self.builds += 1;
+        self.built = true;
+        Ok(())
+    }
+}
+
+/// The 3^D image shifts, indexed by `sum_a (s_a + 1) 3^a` with `s_a` in {-1, 0, 1}.
+fn shift_table<const D: usize>(bx: &SimulationBox<D>) -> Vec<Vector<D>> {
+    let count = 3usize.pow(D as u32);
+    (0..count)
+        .map(|mut code| {
+            let mut v = Vector::<D>::zeros();
+            for a in 0..D {
+                let s = (code % 3) as f64 - 1.0;
+                code /= 3;
+                v[a] = s * bx.lengths()[a];
+            }
+            v
+        })
+        .collect()
+}
+
+/// A regular grid of cells at least `reach` wide, over the box on periodic axes and over the
+/// particles' extent elsewhere.
+#[derive(Debug)]
+struct CellGrid<const D: usize> {
+    lower: Vector<D>,
+    inv_width: Vector<D>,
+    counts: [usize; D],
+    periodic: [bool; D],
+}
+
+#[derive(Debug)]
+struct Binned {
+    cell_of: Vec<usize>,
+    cell_start: Vec<usize>,
+    members: Vec<usize>,
+}
+
+impl<const D: usize> CellGrid<D> {
+    fn new(positions: &[Vector<D>], bx: &SimulationBox<D>, reach: f64) -> Result<Self> {
+        let mut lower = Vector::<D>::zeros();
+        let mut inv_width = Vector::<D>::zeros();
+        let mut counts = [1usize; D];
+        let mut periodic = [false; D];
+        for a in 0..D {
+            let (lo, extent) = if bx.is_periodic(a) {
+                let l = bx.lengths()[a];
+                if l < 2.0 * reach {
+                    return Err(CoreError::invalid(
+                        format!("box.lengths[{a}]"),
+                        format!(
+                            "at least twice the neighbour-list radius (cutoff + skin = {reach}) on a periodic axis, so that each pair has one nearest image; got {l}"
+                        ),
+                    ));
+                }
+                periodic[a] = true;
+                (bx.lower()[a], l)
+            } else {
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for x in positions {
+                    lo = lo.min(x[a]);
+                    hi = hi.max(x[a]);
+                }
+                if positions.is_empty() {
+                    (lo, hi) = (0.0, 0.0);
+                }
+                if !(lo.is_finite() && hi.is_finite()) {
+                    return Err(CoreError::invalid(
+                        "positions",
+                        format!("finite coordinates; axis {a} holds {lo}..{hi}"),
+                    ));
+                }
+                (lo, (hi - lo).max(reach))
+            };
+            counts[a] = ((extent / reach).floor() as usize).max(1);
+            lower[a] = lo;
+            inv_width[a] = counts[a] as f64 / extent;
+        }
+        // An open axis can spread over a huge range; keep the grid no larger than the
+        // particle count by coarsening it, so memory stays O(N).
+        let limit = (4 * positions.len()).max(64);
+        while counts.iter().product::<usize>() > limit {
+            let a = (0..D).max_by_key(|&a| counts[a]).unwrap_or(0);
+            let extent = counts[a] as f64 / inv_width[a];
+            counts[a] = counts[a].div_ceil(2);
+            inv_width[a] = counts[a] as f64 / extent;
+        }
+        Ok(Self { lower, inv_width, counts, periodic })
+    }
+
+    fn cell_coords(&self, x: &Vector<D>) -> [usize; D] {
+        std::array::from_fn(|a| {
+            let c = ((x[a] - self.lower[a]) * self.inv_width[a]).floor();
+            let n = self.counts[a] as f64;
+            let c = if self.periodic[a] { c - n * (c / n).floor() } else { c };
+            c.clamp(0.0, n - 1.0) as usize
+        })
+    }
+
+    fn linear(&self, coords: &[usize; D]) -> usize {
+        let mut index = 0;
+        for a in (0..D).rev() {
+            index = index * self.counts[a] + coords[a];
+        }
+        index
+    }
+
+    fn bin(&self, positions: &[Vector<D>]) -> Binned {
+        let ncells: usize = self.counts.iter().product();
+        let cell_of: Vec<usize> =
+            positions.par_iter().map(|x| self.linear(&self.cell_coords(x))).collect();
+        let mut cell_start = vec![0usize; ncells + 1];
+        for &c in &cell_of {
+            cell_start[c + 1] += 1;
+        }
+        for c in 0..ncells {
+            cell_start[c + 1] += cell_start[c];
+        }
+        let mut fill = cell_start.clone();
+        let mut members = vec![0usize; positions.len()];
+        for (i, &c) in cell_of.iter().enumerate() {
+            members[fill[c]] = i;
+            fill[c] += 1;
+        }
+        Binned { cell_of, cell_start, members }
+    }
+
+    /// Calls `visit(j)` for every particle in the cells adjacent to `cell` (itself
+    /// included), each cell once even when a periodic axis has fewer than three cells.
+    fn for_each_candidate(&self, cell: usize, binned: &Binned, mut visit: impl FnMut(usize)) {
+        let mut coords = [0usize; D];
+        let mut rest = cell;
+        for a in 0..D {
+            coords[a] = rest % self.counts[a];
+            rest /= self.counts[a];
+        }
+        let mut offsets: [[usize; 3]; D] = [[0; 3]; D];
+        let mut lens = [0usize; D];
+        for a in 0..D {
+            let n = self.counts[a] as isize;
+            let c = coords[a] as isize;
+            let mut list = [0usize; 3];
+            let mut len = 0;
+            for delta in -1isize..=1 {
+                let mut k = c + delta;
+                if self.periodic[a] {
+                    k = k.rem_euclid(n);
+                } else if k < 0 || k >= n {
+                    continue;
+                }
+                let k = k as usize;
+                if !list[..len].contains(&k) {
+                    list[len] = k;
+                    len += 1;
+                }
+            }
+            offsets[a] = list;
+            lens[a] = len;
+        }
+        let total: usize = lens.iter().product();
+        for mut combo in 0..total {
+            let mut target = [0usize; D];
+            for a in 0..D {
+                target[a] = offsets[a][combo % lens[a]];
+                combo /= lens[a];
+            }
+            let t = self.linear(&target);
+            for &j in &binned.members[binned.cell_start[t]..binned.cell_start[t + 1]] {
+                visit(j);
+            }
+        }
+    }
+}

@@ -1,0 +1,51 @@
+//! A box together with the neighbour list over it: what every engine needs to find pairs
+//! and keep particles inside their boundaries, held once and shared by both engines.
+
+use crate::error::{CoreError, Result};
+use crate::geometry::SimulationBox;
+use crate::neighbour::{ListKind, NeighbourList};
+use crate::state::ParticleState;
+
+/// The box and the Verlet list over it.
+#[derive(Clone, Debug)]
+pub struct Neighbourhood<const D: usize> {
+    /// The box.
+    pub bx: SimulationBox<D>,
+    /// The neighbour list.
+    pub list: NeighbourList<D>,
+}
+
+impl<const D: usize> Neighbourhood<D> {
+    /// A neighbourhood for interactions of range `cutoff`.
+    pub fn new(
+        bx: SimulationBox<D>,
+        cutoff: f64,
+        skin: f64,
+        kind: ListKind,
+        capacity: Option<usize>,
+    ) -> Result<Self> {
+        Ok(Self { bx, list: NeighbourList::new(cutoff, skin, kind, capacity)? })
+    }
+
+    /// Makes the list valid for `state`'s positions (inside a step: no wrapping).
+    pub fn prepare(&mut self, state: &ParticleState<D>) -> Result<()> {
+        self.list.ensure(&state.positions, &self.bx).map(|_| ())
+    }
+
+    /// After a step: reflect particles at walls, then wrap and rebuild if due.
+    pub fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {
+        for (i, (x, v)) in state.positions.iter_mut().zip(state.velocities.iter_mut()).enumerate() {
+            if !self.bx.reflect(x, v) || x.iter().any(|c| !c.is_finite()) {
+                return Err(CoreError::Unstable {
+                    step: state.step,
+                    time: state.time,
+                    reason: format!(
+                        "particle {i} left the box or its position is not finite ({:?}); the time step is probably too large",
+                        x.as_slice()
+                    ),
+                });
+            }
+        }
+        self.list.maintain(&mut state.positions, &self.bx).map(|_| ())
+    }
+}

@@ -1,0 +1,103 @@
+//! Particle state as structure-of-arrays.
+
+use crate::error::{CoreError, Result};
+use crate::geometry::SimulationBox;
+use crate::vector::Vector;
+
+/// Positions, velocities and masses, plus the per-particle fields the engines fill in.
+///
+/// `density` and `specific_energy` are written by an engine each time it evaluates the
+/// state: for SPAM the smooth-particle density and `e_i`; for MD the same density sum (for
+/// comparison) and the particle's share of the potential energy per unit mass.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParticleState<const D: usize> {
+    /// Positions (unwrapped between neighbour-list builds).
+    pub positions: Vec<Vector<D>>,
+    /// Velocities.
+    pub velocities: Vec<Vector<D>>,
+    /// Masses.
+    pub masses: Vec<f64>,
+    /// Per-particle density, as the engine last computed it.
+    pub density: Vec<f64>,
+    /// Per-particle energy per unit mass, as the engine last computed (or integrated) it.
+    pub specific_energy: Vec<f64>,
+    /// Simulated time.
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+}
+
+impl<const D: usize> ParticleState<D> {
+    /// A state at rest with the given positions and masses.
+    pub fn new(positions: Vec<Vector<D>>, masses: Vec<f64>) -> Result<Self> {
+        let n = positions.len();
+        if masses.len() != n {
+            return Err(CoreError::invalid(
+                "masses",
+                format!("one mass per particle ({n}), got {}", masses.len()),
+            ));
+        }
+        Ok(Self {
+            velocities: vec![Vector::<D>::zeros(); n],
+            positions,
+            masses,
+            density: vec![0.0; n],
+            specific_energy: vec![0.0; n],
+            time: 0.0,
+            step: 0,
+        })
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// Checks that the state can be simulated in `bx`: at least one particle, finite
+    /// positive masses, finite positions and velocities, and every particle inside the box
+    /// along walled and periodic axes.
+    pub fn validate(&self, bx: &SimulationBox<D>) -> Result<()> {
+        if self.is_empty() {
+            return Err(CoreError::invalid("n", "at least one particle, got 0"));
+        }
+        for (i, m) in self.masses.iter().enumerate() {
+            if !(m.is_finite() && *m > 0.0) {
+                return Err(CoreError::invalid(
+                    format!("mass of particle {i}"),
+                    format!("a finite mass > 0, got {m}"),
+                ));
+            }
+        }
+        for (i, (x, v)) in self.positions.iter().zip(&self.velocities).enumerate() {
+            if x.iter().any(|c| !c.is_finite()) {
+                return Err(CoreError::invalid(
+                    format!("position of particle {i}"),
+                    format!("finite coordinates, got {:?}", x.as_slice()),
+                ));
+            }
+            if v.iter().any(|c| !c.is_finite()) {
+                return Err(CoreError::invalid(
+                    format!("velocity of particle {i}"),
+                    format!("finite components, got {:?}", v.as_slice()),
+                ));
+            }
+            if !bx.contains(x) {
+                return Err(CoreError::invalid(
+                    format!("position of particle {i}"),
+                    format!(
+                        "a point inside the box {:?}..{:?} (walled and periodic axes), got {:?}",
+                        bx.lower().as_slice(),
+                        bx.upper().as_slice(),
+                        x.as_slice()
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}

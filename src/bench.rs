@@ -1,0 +1,76 @@
+//! `isomorph bench`: atom-steps per second of the MD and SPAM engines on the Lucy fluid.
+//!
+//! The workload is the one LAMMPS is compared on: a 2D triangular lattice at number density
+//! 1, h = 3, m = 1, skin 0.3, velocity Verlet, a warm-up and then timed steps.
+
+use crate::engines::build_engine;
+use crate::scenes;
+use isomorph_core::integrator::Integrator;
+use isomorph_core::scene::{EngineKind, Scene};
+use isomorph_core::{CoreError, Result};
+use serde::Serialize;
+
+/// One benchmark measurement.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchResult {
+    /// `md` or `spam`.
+    pub engine: String,
+    /// Particles.
+    pub n_particles: usize,
+    /// Threads in the pool.
+    pub threads: usize,
+    /// Timed steps.
+    pub steps: u64,
+    /// Wall-clock seconds of the timed steps.
+    pub seconds: f64,
+    /// Atom-steps per second.
+    pub atom_steps_per_second: f64,
+    /// Neighbour-list builds during the timed steps.
+    pub neighbour_builds: u64,
+    /// Mean list entries per particle at the end.
+    pub entries_per_particle: f64,
+}
+
+/// The benchmark scene for `n` particles: the built-in Lucy scene resized.
+pub fn bench_scene(n: usize, list: &str) -> Result<Scene> {
+    scenes::builtin("lucy")?.with_overrides(&[format!("n={n}"), format!("list=\"{list}\""), "dt=0.01".into()])
+}
+
+/// Times `steps` steps of `engine` at `n` particles on a pool of `threads` threads.
+pub fn bench_one(engine: EngineKind, n: usize, threads: usize, steps: u64, list: &str) -> Result<BenchResult> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CoreError::invalid("threads", e.to_string()))?;
+    pool.install(|| {
+        let scene = bench_scene(n, list)?;
+        let (mut state, bx) = scene.initial_state::<2>()?;
+        let mut e = build_engine::<2>(&scene, engine, &bx)?;
+        let mut integrator = Integrator::<2>::new(scene.integrator);
+        let warmup = (steps / 10).max(5);
+        for _ in 0..warmup {
+            integrator.step(e.dynamics.as_mut(), &mut state, scene.dt)?;
+        }
+        let builds0 = e.dynamics.neighbour_builds();
+        let start = std::time::Instant::now();
+        for _ in 0..steps {
+            integrator.step(e.dynamics.as_mut(), &mut state, scene.dt)?;
+        }
+        let seconds = start.elapsed().as_secs_f64();
+        let builds = e.dynamics.neighbour_builds() - builds0;
+        let entries = e.dynamics.neighbour_entries() as f64 / state.len() as f64;
+        Ok(BenchResult {
+            engine: match engine {
+                EngineKind::Md => "md".into(),
+                EngineKind::Spam => "spam".into(),
+            },
+            n_particles: state.len(),
+            threads,
+            steps,
+            seconds,
+            atom_steps_per_second: state.len() as f64 * steps as f64 / seconds,
+            neighbour_builds: builds,
+            entries_per_particle: entries,
+        })
+    })
+}

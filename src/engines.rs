@@ -1,0 +1,72 @@
+//! From a scene to a running engine: the registry of models.
+//!
+//! A new model is one type in its engine crate plus one arm here.
+
+use isomorph_core::integrator::Dynamics;
+use isomorph_core::kernel::Lucy;
+use isomorph_core::neighbourhood::Neighbourhood;
+use isomorph_core::scene::{EngineKind, Scene};
+use isomorph_core::{CoreError, Result};
+use isomorph_core::geometry::SimulationBox;
+use isomorph_md::model::MdModel;
+use isomorph_md::{LucyPair, MdEngine};
+use isomorph_spam::model::SpamModel;
+use isomorph_spam::{LucyFluid, SpamEngine};
+
+/// An engine behind the one trait the integrators use, with a description for reports.
+pub struct Engine<const D: usize> {
+    /// The dynamics.
+    pub dynamics: Box<dyn Dynamics<D> + Send>,
+    /// What it is, for reports.
+    pub description: String,
+    /// Which engine.
+    pub kind: EngineKind,
+}
+
+impl<const D: usize> std::fmt::Debug for Engine<D> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Engine").field("description", &self.description).finish()
+    }
+}
+
+fn neighbourhood<const D: usize>(scene: &Scene, bx: &SimulationBox<D>, cutoff: f64) -> Result<Neighbourhood<D>> {
+    Neighbourhood::new(bx.clone(), cutoff, scene.neighbour.skin, scene.neighbour.list, scene.neighbour.capacity)
+}
+
+fn kernel(dimension: usize, h: f64) -> Result<Lucy> {
+    Lucy::new(dimension, h).map_err(|e| match e {
+        CoreError::Invalid { expected, .. } => CoreError::invalid("model.h", expected),
+        other => other,
+    })
+}
+
+/// Builds the engine `kind` for the scene's model in box `bx`.
+pub fn build_engine<const D: usize>(scene: &Scene, kind: EngineKind, bx: &SimulationBox<D>) -> Result<Engine<D>> {
+    match kind {
+        EngineKind::Md => {
+            let model = MdModel::from_value(&scene.model)?;
+            match model {
+                MdModel::Lucy { h } => {
+                    let potential = LucyPair::new(kernel(D, h)?);
+                    let description = isomorph_md::PairPotential::describe(&potential);
+                    let engine = MdEngine::new(potential, neighbourhood(scene, bx, h)?)?;
+                    Ok(Engine { dynamics: Box::new(engine), description: format!("MD, {description}"), kind })
+                }
+            }
+        }
+        EngineKind::Spam => {
+            let model = SpamModel::from_value(&scene.model)?;
+            match model {
+                SpamModel::Lucy { h } => {
+                    let eos = LucyFluid;
+                    let description = format!(
+                        "SPAM, {}, Lucy kernel h = {h}",
+                        isomorph_spam::EquationOfState::describe(&eos)
+                    );
+                    let engine = SpamEngine::new(eos, kernel(D, h)?, neighbourhood(scene, bx, h)?)?;
+                    Ok(Engine { dynamics: Box::new(engine), description, kind })
+                }
+            }
+        }
+    }
+}

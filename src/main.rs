@@ -1,0 +1,221 @@
+//! The `isomorph` command line.
+
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use isomorph::bench::{BenchResult, bench_one};
+use isomorph::compare::compare_lucy;
+use isomorph::run::run_scene;
+use isomorph::scenes;
+use isomorph_core::scene::{EngineKind, Scene};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "isomorph",
+    version,
+    about = "Smooth particles (SPAM) and molecular dynamics (MD) on one core: run them, and show that they move alike",
+    long_about = "isomorph runs smooth-particle applied mechanics (SPAM, Lucy's kernel) and classical \
+molecular dynamics (MD) with one shared kernel, neighbour search, integrators, boxes and file \
+formats, so that their trajectory isomorphisms can be shown and measured.\n\n\
+The Lucy fluid: SPAM with P = rho^2/2 moves exactly like MD with the pair potential \
+phi = m^2 w(r). With m = 1 the two engines agree bit for bit.\n\n\
+Start with:\n  isomorph compare lucy            # both twins on the built-in scene\n  \
+isomorph scene lucy > my.json     # the built-in scene as a file to edit\n  \
+isomorph run my.json --out out/   # run any scene, trajectory in out/",
+    after_help = "Units are reduced (k_B = 1). Scenes are JSON; `isomorph scene lucy` prints a complete example."
+)]
+struct Cli {
+    /// Worker threads (default: all cores). Results are the same bits for any count.
+    #[arg(long, global = true, value_name = "N")]
+    threads: Option<usize>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a scene file with its engine; write trajectory, final state and summary.
+    #[command(long_about = "Run a scene file with the engine it names (md or spam).\n\n\
+Writes into DIR: trajectory.xyz (extended XYZ, full precision, readable by ASE and OVITO) \
+and/or trajectory.lammpstrj (LAMMPS text dump), final.xyz (restartable: use it as a scene's \
+initial_state), and summary.json (energies, temperature, pressure over time). Files appear \
+only when the run completes; a failed run leaves none half-written.")]
+    Run {
+        /// The scene (JSON).
+        scene: PathBuf,
+        /// Output folder (created if missing).
+        #[arg(long, value_name = "DIR", default_value = "out")]
+        out: PathBuf,
+        #[command(flatten)]
+        overrides: Overrides,
+        /// Print the summary as JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a scene's SPAM and MD twins side by side and report how alike they move.
+    #[command(long_about = "Run the SPAM and MD twins of a scene from one identical initial state, \
+with the same integrator, dt and pair order, and report: for how many steps they stayed \
+identical bit for bit, how far apart they drifted, and the energy offset the isomorphism \
+predicts (E_SPAM - E_MD = sum m^2 w(0)/2 for the Lucy fluid).\n\n\
+Examples:\n  isomorph compare lucy\n  isomorph compare lucy --set mass=0.7\n  \
+isomorph compare lucy --set n=5000 --set steps=500 --json")]
+    Compare {
+        /// Which twin: `lucy` (SPAM with P = rho^2/2 against MD with phi = m^2 w).
+        twin: String,
+        /// A scene file replacing the built-in scene.
+        #[arg(long, value_name = "FILE")]
+        scene: Option<PathBuf>,
+        #[command(flatten)]
+        overrides: Overrides,
+        /// Print one JSON object instead of the text report.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print a built-in scene as JSON, to start a scene file from.
+    Scene {
+        /// The built-in scene's name (`lucy`).
+        name: String,
+    },
+    /// Measure atom-steps per second of the engines on the Lucy fluid (2D, density 1, h = 3).
+    Bench {
+        /// Engines to time.
+        #[arg(long, value_delimiter = ',', default_value = "md,spam")]
+        engine: Vec<String>,
+        /// Particle counts.
+        #[arg(long = "n", value_delimiter = ',', default_value = "5000,20000,80000")]
+        counts: Vec<usize>,
+        /// Thread counts.
+        #[arg(long = "bench-threads", value_delimiter = ',', default_value = "1,2")]
+        bench_threads: Vec<usize>,
+        /// Timed steps per measurement.
+        #[arg(long, default_value_t = 200)]
+        steps: u64,
+        /// Neighbour list: full (parallel) or half (serial).
+        #[arg(long, default_value = "full")]
+        list: String,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Args, Debug)]
+struct Overrides {
+    /// Override a scene field: KEY=VALUE, KEY a dotted path (model.h, output.every) or one
+    /// of n, h, skin, list, every; also mass, dt, steps, temperature, seed, integrator.
+    /// VALUE is JSON (a string needs no quotes). Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+fn progress_bar(steps: u64) -> ProgressBar {
+    let bar = ProgressBar::new(steps);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} steps ({per_sec}, eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if let Some(n) = cli.threads {
+        if n == 0 {
+            eprintln!("error: invalid `--threads`: expected at least 1, got 0");
+            return ExitCode::from(2);
+        }
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+            eprintln!("error: could not start {n} threads: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    match execute(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
+    match command {
+        Command::Run { scene, out, overrides, json } => {
+            let scene = Scene::read(&scene)?.with_overrides(&overrides.set)?;
+            let bar = progress_bar(scene.steps);
+            let summary = run_scene(&scene, &out, &mut |k| bar.set_position(k));
+            bar.finish_and_clear();
+            let summary = summary?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&summary)?);
+            } else {
+                let first = summary.thermo.first().copied().unwrap_or_default();
+                let last = summary.thermo.last().copied().unwrap_or_default();
+                println!("{} ({} particles, {}D), {} steps of dt = {} with {}", summary.engine, summary.n_particles, summary.dimension, summary.steps, summary.dt, summary.integrator);
+                println!("  total energy {:.12} -> {:.12} (largest relative drift {:.2e})", first.total, last.total, summary.max_relative_energy_drift);
+                println!("  temperature {:.6} -> {:.6}, pressure {:.6} -> {:.6}", first.temperature, last.temperature, first.pressure, last.pressure);
+                println!("  {:.3} s, {:.3e} atom-steps/s", summary.seconds, summary.atom_steps_per_second);
+                for f in &summary.files {
+                    println!("  wrote {f}");
+                }
+            }
+        }
+        Command::Compare { twin, scene, overrides, json } => {
+            let base = match &scene {
+                Some(path) => Scene::read(path)?,
+                None => scenes::builtin(&twin)?,
+            };
+            let scene = base.with_overrides(&overrides.set)?;
+            let bar = progress_bar(scene.steps);
+            if json {
+                bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+            }
+            let report = match twin.as_str() {
+                "lucy" => compare_lucy(&scene, &mut |k| bar.set_position(k)),
+                other => Err(isomorph_core::CoreError::invalid("twin", format!("lucy, got {other:?}"))),
+            };
+            bar.finish_and_clear();
+            let report = report?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&report)?);
+            } else {
+                print!("{}", report.to_text());
+            }
+        }
+        Command::Scene { name } => {
+            let scene = scenes::builtin(&name)?;
+            println!("{}", serde_json::to_string_pretty(&scene.to_value())?);
+        }
+        Command::Bench { engine, counts, bench_threads, steps, list, json } => {
+            let mut results: Vec<BenchResult> = Vec::new();
+            if !json {
+                println!("{:>6} {:>8} {:>8} {:>8} {:>14} {:>8} {:>9}", "engine", "N", "threads", "steps", "atom-steps/s", "builds", "entries/N");
+            }
+            for e in &engine {
+                let kind = match e.as_str() {
+                    "md" => EngineKind::Md,
+                    "spam" => EngineKind::Spam,
+                    other => return Err(format!("invalid `--engine`: expected md or spam, got {other:?}").into()),
+                };
+                for &n in &counts {
+                    for &t in &bench_threads {
+                        let r = bench_one(kind, n, t, steps, &list)?;
+                        if !json {
+                            println!(
+                                "{:>6} {:>8} {:>8} {:>8} {:>14.4e} {:>8} {:>9.2}",
+                                r.engine, r.n_particles, r.threads, r.steps, r.atom_steps_per_second, r.neighbour_builds, r.entries_per_particle
+                            );
+                        }
+                        results.push(r);
+                    }
+                }
+            }
+            if json {
+                println!("{}", serde_json::to_string_pretty(&results)?);
+            }
+        }
+    }
+    Ok(())
+}

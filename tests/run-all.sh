@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Every test of isomorph, on a fresh machine included: this is the README's test command
+# and what .ci/run calls.
+#
+#   1. installs what the outside checks need (validation/setup.sh: a venv with LAMMPS and
+#      its Python module, numpy, ase, MDAnalysis; pinned; a second run takes a second);
+#   2. runs the Rust tests of the whole workspace (unit, integration, doc tests);
+#   3. runs the LAMMPS validation checks at a small N.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+echo "== 1/3 validation environment (LAMMPS, numpy, ase, MDAnalysis)"
+PY=$(bash validation/setup.sh | tail -n 1)
+export ISOMORPH_VALIDATION_PYTHON="$PY"
+
+echo "== 2/3 cargo test --workspace"
+cargo test --workspace --all-targets
+cargo test --workspace --doc
+
+echo "== 3/3 validation checks"
+if [ -f validation/test_validation.py ]; then
+    "$PY" -m pytest -q validation/test_validation.py
+else
+    echo "no validation checks yet"
+fi
