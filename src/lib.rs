@@ -12,6 +12,9 @@ pub use isomorph_spam as spam;
 pub mod bench;
 pub mod compare;
 pub mod engines;
+pub mod lammps;
+pub mod lyapunov;
+pub mod plot;
 pub mod run;
 pub mod scenes;
 

@@ -4,6 +4,7 @@ use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use isomorph::bench::{BenchResult, bench_one};
 use isomorph::compare::compare_lucy;
+use isomorph::lyapunov::{LyapunovOptions, lyapunov, plot_lyapunov};
 use isomorph::run::run_scene;
 use isomorph::scenes;
 use isomorph_core::scene::{EngineKind, Scene};
@@ -69,6 +70,46 @@ isomorph compare lucy --set n=5000 --set steps=500 --json")]
         #[command(flatten)]
         overrides: Overrides,
         /// Print one JSON object instead of the text report.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Measure the largest Lyapunov exponent of a scene (Benettin), with a PNG plot.
+    #[command(long_about = "Measure the largest Lyapunov exponent of a scene with its own engine and integrator: a reference and a perturbed trajectory (phase-space distance d0), the separation measured and renormalised every K steps. The exponent is the mean growth rate after a transient, with the standard error of block means.
+
+Writes DIR/lyapunov.json and DIR/lyapunov.png (accumulated log-separation against time, with the fitted slope).
+
+Examples:
+  isomorph lyapunov lucy --set steps=2000
+  isomorph lyapunov my.json --every 10 --d0 1e-9")]
+    Lyapunov {
+        /// A scene file, or the name of a built-in scene (`lucy`).
+        scene: String,
+        /// Output folder.
+        #[arg(long, value_name = "DIR", default_value = "out")]
+        out: PathBuf,
+        /// Steps between renormalisations.
+        #[arg(long, default_value_t = 20)]
+        every: u64,
+        /// Size of the perturbation in phase space.
+        #[arg(long, default_value_t = 1e-8)]
+        d0: f64,
+        #[command(flatten)]
+        overrides: Overrides,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write a runnable LAMMPS deck (data file, input script, potential file) for a scene's MD side.
+    #[command(name = "export-lammps", long_about = "Write a complete LAMMPS deck for an MD scene, or for the MD twin of a SPAM scene: atoms.data (exact positions, velocities and masses), in.isomorph (units lj, dimension 2 with fix enforce2d where 2D, fix nve, the scene's dt, sorting off, %20.15g dumps) and the potential file (a pair_style table file in r^2). Run it with `lmp -in in.isomorph` or `mpirun -np K lmp -in in.isomorph`; scenes with no MD twin are refused with the reason.")]
+    ExportLammps {
+        /// A scene file, or the name of a built-in scene (`lucy`).
+        scene: String,
+        /// Output folder.
+        #[arg(long, value_name = "DIR", default_value = "lammps")]
+        out: PathBuf,
+        #[command(flatten)]
+        overrides: Overrides,
+        /// Print JSON.
         #[arg(long)]
         json: bool,
     },
@@ -182,6 +223,52 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 println!("{}", serde_json::to_string_pretty(&report)?);
             } else {
                 print!("{}", report.to_text());
+            }
+        }
+        Command::Lyapunov { scene, out, every, d0, overrides, json } => {
+            let path = PathBuf::from(&scene);
+            let base = if path.exists() { Scene::read(&path)? } else { scenes::builtin(&scene)? };
+            let scene = base.with_overrides(&overrides.set)?;
+            let options = LyapunovOptions { initial_separation: d0, renormalise_every: every, ..Default::default() };
+            let bar = progress_bar(scene.steps);
+            let report = lyapunov(&scene, &options, &mut |k| bar.set_position(k));
+            bar.finish_and_clear();
+            let report = report?;
+            std::fs::create_dir_all(&out)?;
+            let png = out.join("lyapunov.png");
+            let title = format!("Largest Lyapunov exponent: {}", scene.name.as_deref().unwrap_or("scene"));
+            plot_lyapunov(&report, &png, &title)?;
+            let json_path = out.join("lyapunov.json");
+            isomorph_core::io::write_file_atomically(&json_path, &serde_json::to_string_pretty(&report)?)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&report)?);
+            } else {
+                println!(
+                    "largest Lyapunov exponent {:.5} +- {:.5} per unit time ({} intervals of {} after the transient, d0 = {:e})",
+                    report.lyapunov_exponent, report.uncertainty, report.intervals, report.interval_time, report.initial_separation
+                );
+                println!("  wrote {}\n  wrote {}", json_path.display(), png.display());
+            }
+        }
+        Command::ExportLammps { scene, out, overrides, json } => {
+            let path = PathBuf::from(&scene);
+            let base = if path.exists() { Scene::read(&path)? } else { scenes::builtin(&scene)? };
+            let scene = base.with_overrides(&overrides.set)?;
+            let report = isomorph::lammps::export_lammps(&scene, &out)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&report)?);
+            } else {
+                println!(
+                    "LAMMPS deck for {} particles ({} atom types), pair_style {}, table interpolation error <= {:.1e}",
+                    report.n_particles, report.atom_types, report.pair_style, report.interpolation_error_bound
+                );
+                for n in &report.notes {
+                    println!("  note: {n}");
+                }
+                for f in &report.files {
+                    println!("  wrote {f}");
+                }
+                println!("  run it: cd {} && lmp -in in.isomorph", out.display());
             }
         }
         Command::Scene { name } => {

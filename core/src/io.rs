@@ -32,9 +32,14 @@ impl AtomicFile {
 
     /// Appends text.
     pub fn write_str(&mut self, text: &str) -> Result<()> {
+        self.write_bytes(text.as_bytes())
+    }
+
+    /// Appends bytes.
+    pub fn write_bytes(&mut self, bytes: &[u8]) -> Result<()> {
         let partial = &self.partial;
         match self.writer.as_mut() {
-            Some(w) => w.write_all(text.as_bytes()).map_err(|e| CoreError::io(partial.display().to_string(), e)),
+            Some(w) => w.write_all(bytes).map_err(|e| CoreError::io(partial.display().to_string(), e)),
             None => Err(CoreError::io(
                 partial.display().to_string(),
                 std::io::Error::other("write after commit"),

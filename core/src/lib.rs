@@ -8,8 +8,11 @@
 //! - [`integrator`]: velocity Verlet, leapfrog and RK4 against one [`integrator::Dynamics`] trait;
 //! - [`observables`]: energies, temperature, momentum, virial pressure;
 //! - [`scene`], [`lattice`]: scene files and initial states;
-//! - [`io`], [`runner`]: file formats, the run loop and its outputs.
+//! - [`io`], [`runner`]: file formats, the run loop and its outputs;
+//! - [`setfl`]: LAMMPS `eam/alloy` potential files and LAMMPS's interpolation of them;
+//! - [`addons`]: Hamiltonian add-ons both twins share (core potential, density-gradient energy).
 
+pub mod addons;
 pub mod error;
 pub mod geometry;
 pub mod integrator;
@@ -23,6 +26,7 @@ pub mod pairs;
 pub mod rng;
 pub mod runner;
 pub mod scene;
+pub mod setfl;
 pub mod state;
 pub mod vector;
 

@@ -31,6 +31,9 @@ pub enum ListKind {
 /// Particles per parallel work unit; fixed, so the work split never depends on threads.
 const CHUNK: usize = 512;
 
+/// Cells per parallel work unit of a build.
+const CELL_CHUNK: usize = 16;
+
 /// A Verlet neighbour list in compressed-row form.
 #[derive(Clone, Debug)]
 pub struct NeighbourList<const D: usize> {
@@ -192,94 +195,124 @@ impl<const D: usize> NeighbourList<D> {
     }
 
     /// Builds the list from scratch.
+    ///
+    /// Works cell by cell: the particles of a cell's stencil are gathered once into a
+    /// contiguous buffer, which every particle of the cell then scans. Rows come out in
+    /// cell order and are then put in particle order.
     pub fn build(&mut self, positions: &[Vector<D>], bx: &SimulationBox<D>) -> Result<()> {
         let n = positions.len();
         let reach = self.cutoff + self.skin;
         let grid = CellGrid::new(positions, bx, reach)?;
-        let cells = grid.bin(positions);
+        let binned = grid.bin(positions);
         self.shift_table = shift_table(bx);
         let reach2 = reach * reach;
         let kind = self.kind;
         let periodic: [bool; D] = std::array::from_fn(|a| bx.is_periodic(a));
         let lengths = *bx.lengths();
         let half_lengths = lengths * 0.5;
+        let ncells = binned.cell_start.len() - 1;
+        let cell_ids: Vec<usize> = (0..ncells).collect();
 
-        let chunks: Vec<(Vec<u32>, Vec<u32>, Vec<u8>)> = (0..n)
-            .collect::<Vec<_>>()
-            .par_chunks(CHUNK)
-            .map(|range| {
-                let mut counts = Vec::with_capacity(range.len());
-                let mut nbs = Vec::new();
-                let mut shs = Vec::new();
-                let mut found: Vec<(u32, u8)> = Vec::with_capacity(64);
-                for &i in range {
-                    found.clear();
-                    let xi = positions[i];
-                    grid.for_each_candidate(cells.cell_of[i], &cells, |j| {
-                        let keep = match kind {
-                            ListKind::Half => j > i,
-                            ListKind::Full => j != i,
-                        };
-                        if !keep {
-                            return;
-                        }
-                        let mut d = xi - positions[j];
-                        let mut code = 0usize;
-                        let mut stride = 1usize;
-                        for a in 0..D {
-                            // Positions are within a skin of the box, so one image shift
-                            // either way is all there is (and `round` is a slow libm call).
-                            let mut s = 1usize;
-                            if periodic[a] {
-                                if d[a] > half_lengths[a] {
-                                    d[a] -= lengths[a];
-                                    s = 0;
-                                } else if d[a] < -half_lengths[a] {
-                                    d[a] += lengths[a];
-                                    s = 2;
-                                }
-                            }
-                            code += s * stride;
-                            stride *= 3;
-                        }
-                        if d.norm_squared() < reach2 {
-                            found.push((j as u32, code as u8));
-                        }
+        struct Rows {
+            /// (particle, offset into `nbs`, length) per row.
+            rows: Vec<(u32, u32, u32)>,
+            nbs: Vec<u32>,
+            shs: Vec<u8>,
+        }
+        let chunks: Vec<Rows> = cell_ids
+            .par_chunks(CELL_CHUNK)
+            .map(|cells| {
+                let mut out = Rows { rows: Vec::new(), nbs: Vec::new(), shs: Vec::new() };
+                let mut cand_index: Vec<u32> = Vec::with_capacity(256);
+                let mut cand_pos: Vec<Vector<D>> = Vec::with_capacity(256);
+                let mut row_j: Vec<u32> = Vec::new();
+                let mut row_s: Vec<u8> = Vec::new();
+                for &c in cells {
+                    let members = &binned.members[binned.cell_start[c]..binned.cell_start[c + 1]];
+                    if members.is_empty() {
+                        continue;
+                    }
+                    cand_index.clear();
+                    cand_pos.clear();
+                    grid.for_each_candidate(c, &binned, |j| {
+                        cand_index.push(j as u32);
+                        cand_pos.push(positions[j]);
                     });
-                    counts.push(found.len() as u32);
-                    for &(j, s) in &found {
-                        nbs.push(j);
-                        shs.push(s);
+                    row_j.resize(cand_index.len(), 0);
+                    row_s.resize(cand_index.len(), 0);
+                    for &i in members {
+                        let xi = positions[i];
+                        let offset = out.nbs.len() as u32;
+                        // Branch-free: every candidate is written, and the write position
+                        // advances only for the ones kept (a distance test that fails a
+                        // third of the time at random is a misprediction otherwise).
+                        let mut kept = 0usize;
+                        for (&j, xj) in cand_index.iter().zip(&cand_pos) {
+                            let ordered = match kind {
+                                ListKind::Half => j as usize > i,
+                                ListKind::Full => j as usize != i,
+                            };
+                            let mut d = xi - xj;
+                            let mut code = 0usize;
+                            let mut stride = 1usize;
+                            for a in 0..D {
+                                // Positions are within a skin of the box, so one image shift
+                                // either way is all there is.
+                                let mut s = 1usize;
+                                if periodic[a] {
+                                    if d[a] > half_lengths[a] {
+                                        d[a] -= lengths[a];
+                                        s = 0;
+                                    } else if d[a] < -half_lengths[a] {
+                                        d[a] += lengths[a];
+                                        s = 2;
+                                    }
+                                }
+                                code += s * stride;
+                                stride *= 3;
+                            }
+                            row_j[kept] = j;
+                            row_s[kept] = code as u8;
+                            kept += usize::from(ordered & (d.norm_squared() < reach2));
+                        }
+                        out.nbs.extend_from_slice(&row_j[..kept]);
+                        out.shs.extend_from_slice(&row_s[..kept]);
+                        out.rows.push((i as u32, offset, out.nbs.len() as u32 - offset));
                     }
                 }
-                (counts, nbs, shs)
+                out
             })
             .collect();
 
-        let total: usize = chunks.iter().map(|c| c.1.len()).sum();
+        let mut counts = vec![0u32; n];
+        for chunk in &chunks {
+            for &(i, _, len) in &chunk.rows {
+                counts[i as usize] = len;
+            }
+        }
         self.starts.clear();
         self.starts.reserve(n + 1);
         self.starts.push(0);
-        self.neighbours.clear();
-        self.neighbours.reserve(total);
-        self.shift_index.clear();
-        self.shift_index.reserve(total);
         let mut running = 0u32;
-        for (counts, nbs, shs) in chunks {
-            for c in counts {
-                running += c;
-                self.starts.push(running);
+        for &c in &counts {
+            running += c;
+            self.starts.push(running);
+        }
+        let total = running as usize;
+        self.neighbours.clear();
+        self.neighbours.resize(total, 0);
+        self.shift_index.clear();
+        self.shift_index.resize(total, 0);
+        for chunk in &chunks {
+            for &(i, offset, len) in &chunk.rows {
+                let (o, l) = (offset as usize, len as usize);
+                let at = self.starts[i as usize] as usize;
+                self.neighbours[at..at + l].copy_from_slice(&chunk.nbs[o..o + l]);
+                self.shift_index[at..at + l].copy_from_slice(&chunk.shs[o..o + l]);
             }
-            self.neighbours.extend_from_slice(&nbs);
-            self.shift_index.extend_from_slice(&shs);
         }
         if let Some(capacity) = self.capacity
-            && let Some((particle, count)) = self
-                .starts
-                .windows(2)
-                .map(|w| (w[1] - w[0]) as usize)
-                .enumerate()
-                .find(|&(_, c)| c > capacity)
+            && let Some((particle, count)) = counts.iter().map(|&c| c as usize).enumerate().find(|&(_, c)| c > capacity)
         {
             self.built = false;
             return Err(CoreError::NeighbourOverflow { particle, count, capacity });
@@ -320,6 +353,7 @@ struct CellGrid<const D: usize> {
 
 #[derive(Debug)]
 struct Binned {
+    #[allow(dead_code)]
     cell_of: Vec<usize>,
     cell_start: Vec<usize>,
     members: Vec<usize>,

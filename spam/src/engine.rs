@@ -4,6 +4,7 @@
 use crate::eos::EquationOfState;
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates};
 use isomorph_core::kernel::WeightFunction;
+use isomorph_core::neighbour::ListKind;
 use isomorph_core::neighbourhood::Neighbourhood;
 use isomorph_core::pairs::{ordered_sum, sum_pair_scalars, sum_pair_vectors};
 use isomorph_core::state::ParticleState;
@@ -91,13 +92,33 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
         let masses = &state.masses;
         let kernel = &self.kernel;
         let factor = &self.pressure_over_rho2;
-        sum_pair_vectors(
-            &self.neighbourhood.list,
-            &state.positions,
-            |i, j, r2| -(masses[j] * (factor[i] + factor[j])) * kernel.derivative_over_r_r2(r2),
-            &mut rates.accelerations,
-            &mut self.virial,
-        );
+        if self.neighbourhood.list.kind() == ListKind::Half {
+            // A half list applies one pair scalar to both particles (with opposite signs), so
+            // the scalar must be symmetric in i and j: use the pair force
+            // m_i m_j (P_i/rho_i^2 + P_j/rho_j^2) (-w'/r) and divide by m_i afterwards. (The
+            // acceleration form m_j (...) below is only right for i, not for j, when masses
+            // differ.) The virial is brought back to the acceleration units of the full-list
+            // path, which `observe` weights by mass.
+            sum_pair_vectors(
+                &self.neighbourhood.list,
+                &state.positions,
+                |i, j, r2| -((masses[i] * masses[j]) * (factor[i] + factor[j])) * kernel.derivative_over_r_r2(r2),
+                &mut rates.accelerations,
+                &mut self.virial,
+            );
+            for ((a, v), m) in rates.accelerations.iter_mut().zip(self.virial.iter_mut()).zip(masses) {
+                *a /= *m;
+                *v /= *m;
+            }
+        } else {
+            sum_pair_vectors(
+                &self.neighbourhood.list,
+                &state.positions,
+                |i, j, r2| -(masses[j] * (factor[i] + factor[j])) * kernel.derivative_over_r_r2(r2),
+                &mut rates.accelerations,
+                &mut self.virial,
+            );
+        }
         Ok(())
     }
 
