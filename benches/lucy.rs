@@ -37,3 +37,4 @@ fn phases(c: &mut Criterion) {
 
 criterion_group!(benches, phases);
 criterion_main!(benches);
+

@@ -1,14 +1,19 @@
 //! `isomorph compare`: run a scene's SPAM and MD twins from one identical initial state with
 //! the same integrator and `dt`, and measure how far apart they are.
+//!
+//! One scene drives both engines: each engine reads the scene's model as its own or as the
+//! twin the mapping gives (`isomorph_md::twin`), so `lucy` runs SPAM with `P = rho^2/2`
+//! against MD with `phi = m^2 w`, and `barotropic` runs SPAM with any `P(rho)` against the
+//! embedded-atom MD fluid with `F = m e(rho)`.
 
-use crate::engines::build_engine;
+use crate::engines::{Engine, build_engine};
+use crate::lyapunov::{LyapunovOptions, lyapunov};
 use isomorph_core::integrator::Integrator;
-use isomorph_core::kernel::{Lucy, WeightFunction};
 use isomorph_core::observables::kinetic_energy;
 use isomorph_core::scene::{EngineKind, Scene};
 use isomorph_core::state::ParticleState;
 use isomorph_core::{CoreError, Result};
-use isomorph_md::model::MdModel;
+use isomorph_md::twin::{expected_energy_offset, spam_model_for};
 use serde::Serialize;
 
 /// The comparison's findings; `--json` prints this.
@@ -16,6 +21,8 @@ use serde::Serialize;
 pub struct CompareReport {
     /// Scene name.
     pub scene: Option<String>,
+    /// The two engines.
+    pub engines: [String; 2],
     /// Steps run.
     pub steps: u64,
     /// Particles.
@@ -33,6 +40,8 @@ pub struct CompareReport {
     pub identical_steps: u64,
     /// The first step after which they differed, if any.
     pub first_difference_step: Option<u64>,
+    /// `max_i |a_spam,i - a_md,i| / max_i |a_md,i|` at t = 0.
+    pub force_max_relative_difference_t0: f64,
     /// Largest minimum-image distance between the twins' positions over the run.
     pub max_position_difference: f64,
     /// Largest velocity difference over the run.
@@ -43,9 +52,11 @@ pub struct CompareReport {
     pub energy_spam: f64,
     /// `energy_spam - energy_md`, final.
     pub energy_offset: f64,
-    /// The offset the isomorphism predicts: `sum_i m_i^2 w(0)/2` (`N m^2 w(0)/2`).
+    /// The offset the mapping predicts: `sum_i m_i^2 w(0)/2` for the Lucy pair twin, 0 for
+    /// an embedded-atom twin.
     pub energy_offset_expected: f64,
-    /// `|offset - expected| / expected`.
+    /// `|offset - expected|` over the energy scale (`|expected|`, or `|E_MD|` when the
+    /// expected offset is 0).
     pub energy_offset_relative_error: f64,
     /// Largest `|E_md(t) - E_md(0)| / |E_md(0)|` over the thermodynamic samples.
     pub md_relative_energy_drift: f64,
@@ -53,6 +64,16 @@ pub struct CompareReport {
     pub spam_relative_energy_drift: f64,
     /// `[t, max_i |r_spam - r_md|]` at each thermodynamic sample.
     pub separation: Vec<[f64; 2]>,
+    /// Exponential growth rate of the separation, fitted (least squares on its log) over
+    /// the samples where it lies between 1e-12 and 1e-4 spacings; `null` when the twins
+    /// never separate or the window has fewer than 3 samples.
+    pub separation_growth_rate: Option<f64>,
+    /// Largest time at which positions still agreed to 1e-8.
+    pub agreement_time_1e_8: f64,
+    /// The largest Lyapunov exponent of the MD twin, measured independently (Benettin).
+    pub lyapunov_exponent: Option<f64>,
+    /// Its standard error.
+    pub lyapunov_uncertainty: Option<f64>,
     /// Wall-clock seconds.
     pub seconds: f64,
 }
@@ -66,22 +87,38 @@ impl CompareReport {
             "isomorph compare {name}: SPAM and MD twins, {} particles in {}D, {} steps of dt = {} ({})\n",
             self.n_particles, self.dimension, self.steps, self.dt, self.integrator
         ));
+        out.push_str(&format!("  SPAM: {}\n  MD:   {}\n", self.engines[0], self.engines[1]));
         out.push_str(&format!("  masses: {:?}\n", self.masses));
+        out.push_str(&format!(
+            "  accelerations at t = 0 differ by {:.2e} of the largest\n",
+            self.force_max_relative_difference_t0
+        ));
         match self.first_difference_step {
             None => out.push_str(&format!(
                 "  trajectories: identical bit for bit after every one of the {} steps\n",
                 self.steps
             )),
             Some(k) => out.push_str(&format!(
-                "  trajectories: identical bit for bit for the first {} steps; they first differ after step {k} (t = {}),\n    and drift apart to a largest position difference of {:.3e} (velocity {:.3e})\n",
+                "  trajectories: identical bit for bit for the first {} steps; they first differ after step {k} (t = {}),\n    and drift apart to a largest position difference of {:.3e} (velocity {:.3e}); positions agree to 1e-8 until t = {}\n",
                 self.identical_steps,
                 k as f64 * self.dt,
                 self.max_position_difference,
-                self.max_velocity_difference
+                self.max_velocity_difference,
+                self.agreement_time_1e_8
             )),
         }
+        if let Some(rate) = self.separation_growth_rate {
+            out.push_str(&format!("  separation grows as exp({rate:.4} t)"));
+            match (self.lyapunov_exponent, self.lyapunov_uncertainty) {
+                (Some(l), Some(u)) => out.push_str(&format!(
+                    "; the MD twin's largest Lyapunov exponent is {l:.4} +- {u:.4} (ratio {:.3})\n",
+                    rate / l
+                )),
+                _ => out.push('\n'),
+            }
+        }
         out.push_str(&format!(
-            "  energy: E_MD = {:.12}, E_SPAM = {:.12}\n  offset E_SPAM - E_MD = {:.12}, predicted sum m^2 w(0)/2 = {:.12} (relative error {:.2e})\n",
+            "  energy: E_MD = {:.12}, E_SPAM = {:.12}\n  offset E_SPAM - E_MD = {:.12}, predicted {:.12} (relative error {:.2e})\n",
             self.energy_md, self.energy_spam, self.energy_offset, self.energy_offset_expected, self.energy_offset_relative_error
         ));
         out.push_str(&format!(
@@ -92,9 +129,21 @@ impl CompareReport {
     }
 }
 
-/// Runs the Lucy twins of `scene` (its `engine` field is ignored: both run).
+/// What to measure besides the twins themselves.
+#[derive(Clone, Debug, Default)]
+pub struct CompareOptions {
+    /// Also measure the MD twin's largest Lyapunov exponent.
+    pub lyapunov: bool,
+}
+
+/// Runs the SPAM and MD twins of `scene` (its `engine` field is ignored: both run).
+pub fn compare_twins(scene: &Scene, options: &CompareOptions, progress: &mut dyn FnMut(u64)) -> Result<CompareReport> {
+    crate::with_dimension!(scene.dimension, compare_d(scene, options, progress))
+}
+
+/// The Lucy comparison: [`compare_twins`] without the Lyapunov measurement.
 pub fn compare_lucy(scene: &Scene, progress: &mut dyn FnMut(u64)) -> Result<CompareReport> {
-    crate::with_dimension!(scene.dimension, compare_lucy_d(scene, progress))
+    compare_twins(scene, &CompareOptions::default(), progress)
 }
 
 fn max_difference<const D: usize>(
@@ -111,11 +160,33 @@ fn max_difference<const D: usize>(
     (false, dx, dv)
 }
 
-fn compare_lucy_d<const D: usize>(scene: &Scene, progress: &mut dyn FnMut(u64)) -> Result<CompareReport> {
-    let h = match MdModel::from_value(&scene.model)? {
-        MdModel::Lucy { h } => h,
-    };
-    let w0 = Lucy::new(D, h)?.value(0.0);
+/// Least-squares slope of `ln(separation)` against time over the window where the
+/// separation lies in `[lo, hi]`.
+pub fn growth_rate(separation: &[[f64; 2]], lo: f64, hi: f64) -> Option<f64> {
+    let points: Vec<(f64, f64)> =
+        separation.iter().filter(|p| p[1] >= lo && p[1] <= hi).map(|p| (p[0], p[1].ln())).collect();
+    if points.len() < 3 {
+        return None;
+    }
+    let n = points.len() as f64;
+    let mt = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let stt: f64 = points.iter().map(|p| (p.0 - mt).powi(2)).sum();
+    let sty: f64 = points.iter().map(|p| (p.0 - mt) * (p.1 - my)).sum();
+    (stt > 0.0).then(|| sty / stt)
+}
+
+fn total_energy<const D: usize>(int: &mut Integrator<D>, e: &mut Engine<D>, s: &mut ParticleState<D>) -> Result<f64> {
+    let eval = int.evaluate(e.dynamics.as_mut(), s)?;
+    Ok(kinetic_energy(s) + eval.potential_energy)
+}
+
+fn compare_d<const D: usize>(
+    scene: &Scene,
+    options: &CompareOptions,
+    progress: &mut dyn FnMut(u64),
+) -> Result<CompareReport> {
+    let spam_model = spam_model_for(&scene.model)?;
     let (initial, bx) = scene.initial_state::<D>()?;
     let mut md_state = initial.clone();
     let mut spam_state = initial;
@@ -124,14 +195,21 @@ fn compare_lucy_d<const D: usize>(scene: &Scene, progress: &mut dyn FnMut(u64)) 
     let mut md_int = Integrator::<D>::new(scene.integrator);
     let mut spam_int = Integrator::<D>::new(scene.integrator);
 
-    let energy = |int: &mut Integrator<D>, e: &mut crate::engines::Engine<D>, s: &mut ParticleState<D>| -> Result<f64> {
-        let eval = int.evaluate(e.dynamics.as_mut(), s)?;
-        Ok(kinetic_energy(s) + eval.potential_energy)
+    let md_e0 = total_energy(&mut md_int, &mut md, &mut md_state)?;
+    let spam_e0 = total_energy(&mut spam_int, &mut spam, &mut spam_state)?;
+    let force_difference = match (md_int.current_rates(), spam_int.current_rates()) {
+        (Some(a), Some(b)) => {
+            let scale = a.accelerations.iter().map(|x| x.norm()).fold(0.0, f64::max);
+            let diff =
+                a.accelerations.iter().zip(&b.accelerations).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
+            if scale > 0.0 { diff / scale } else { diff }
+        }
+        _ => f64::NAN,
     };
-    let md_e0 = energy(&mut md_int, &mut md, &mut md_state)?;
-    let spam_e0 = energy(&mut spam_int, &mut spam, &mut spam_state)?;
+    let expected = expected_energy_offset(&spam_model, &md_state.masses, D)?;
     let mut report = CompareReport {
         scene: scene.name.clone(),
+        engines: [spam.description.clone(), md.description.clone()],
         steps: scene.steps,
         n_particles: md_state.len(),
         dimension: D,
@@ -140,19 +218,25 @@ fn compare_lucy_d<const D: usize>(scene: &Scene, progress: &mut dyn FnMut(u64)) 
         masses: distinct(&md_state.masses),
         identical_steps: 0,
         first_difference_step: None,
+        force_max_relative_difference_t0: force_difference,
         max_position_difference: 0.0,
         max_velocity_difference: 0.0,
         energy_md: md_e0,
         energy_spam: spam_e0,
         energy_offset: spam_e0 - md_e0,
-        energy_offset_expected: 0.5 * w0 * md_state.masses.iter().map(|m| m * m).sum::<f64>(),
+        energy_offset_expected: expected,
         energy_offset_relative_error: 0.0,
         md_relative_energy_drift: 0.0,
         spam_relative_energy_drift: 0.0,
         separation: vec![[0.0, 0.0]],
+        separation_growth_rate: None,
+        agreement_time_1e_8: 0.0,
+        lyapunov_exponent: None,
+        lyapunov_uncertainty: None,
         seconds: 0.0,
     };
     let start = std::time::Instant::now();
+    let mut agreeing = true;
     for k in 1..=scene.steps {
         md_int.step(md.dynamics.as_mut(), &mut md_state, scene.dt)?;
         spam_int.step(spam.dynamics.as_mut(), &mut spam_state, scene.dt)?;
@@ -162,11 +246,16 @@ fn compare_lucy_d<const D: usize>(scene: &Scene, progress: &mut dyn FnMut(u64)) 
         } else if !same && report.first_difference_step.is_none() {
             report.first_difference_step = Some(k);
         }
+        if agreeing && dx <= 1e-8 {
+            report.agreement_time_1e_8 = md_state.time;
+        } else {
+            agreeing = false;
+        }
         report.max_position_difference = report.max_position_difference.max(dx);
         report.max_velocity_difference = report.max_velocity_difference.max(dv);
         if k % scene.output.thermo_every == 0 || k == scene.steps {
-            let e_md = energy(&mut md_int, &mut md, &mut md_state)?;
-            let e_spam = energy(&mut spam_int, &mut spam, &mut spam_state)?;
+            let e_md = total_energy(&mut md_int, &mut md, &mut md_state)?;
+            let e_spam = total_energy(&mut spam_int, &mut spam, &mut spam_state)?;
             if !(e_md.is_finite() && e_spam.is_finite()) {
                 return Err(CoreError::Unstable {
                     step: k,
@@ -174,9 +263,10 @@ fn compare_lucy_d<const D: usize>(scene: &Scene, progress: &mut dyn FnMut(u64)) 
                     reason: format!("energy not finite (MD {e_md}, SPAM {e_spam}); reduce dt (now {})", scene.dt),
                 });
             }
-            report.md_relative_energy_drift = report.md_relative_energy_drift.max(((e_md - md_e0) / md_e0).abs());
+            let scale = |e0: f64| if e0 != 0.0 { e0.abs() } else { 1.0 };
+            report.md_relative_energy_drift = report.md_relative_energy_drift.max((e_md - md_e0).abs() / scale(md_e0));
             report.spam_relative_energy_drift =
-                report.spam_relative_energy_drift.max(((e_spam - spam_e0) / spam_e0).abs());
+                report.spam_relative_energy_drift.max((e_spam - spam_e0).abs() / scale(spam_e0));
             if report.md_relative_energy_drift > scene.output.max_relative_energy_drift {
                 return Err(CoreError::Unstable {
                     step: k,
@@ -195,8 +285,17 @@ fn compare_lucy_d<const D: usize>(scene: &Scene, progress: &mut dyn FnMut(u64)) 
     }
     report.seconds = start.elapsed().as_secs_f64();
     report.energy_offset = report.energy_spam - report.energy_md;
-    report.energy_offset_relative_error =
-        ((report.energy_offset - report.energy_offset_expected) / report.energy_offset_expected).abs();
+    let offset_scale = if expected != 0.0 { expected.abs() } else { report.energy_md.abs().max(f64::MIN_POSITIVE) };
+    report.energy_offset_relative_error = (report.energy_offset - expected).abs() / offset_scale;
+    let spacing = (bx.volume() / md_state.len() as f64).powf(1.0 / D as f64);
+    report.separation_growth_rate = growth_rate(&report.separation, 1e-12 * spacing, 1e-4 * spacing);
+    if options.lyapunov {
+        let mut md_scene = scene.clone();
+        md_scene.engine = EngineKind::Md;
+        let ly = lyapunov(&md_scene, &LyapunovOptions::default(), &mut |_| {})?;
+        report.lyapunov_exponent = Some(ly.lyapunov_exponent);
+        report.lyapunov_uncertainty = Some(ly.uncertainty);
+    }
     Ok(report)
 }
 

@@ -8,9 +8,9 @@ use isomorph_core::neighbourhood::Neighbourhood;
 use isomorph_core::scene::{EngineKind, Scene};
 use isomorph_core::{CoreError, Result};
 use isomorph_core::geometry::SimulationBox;
-use isomorph_md::model::MdModel;
+use isomorph_md::model::AnyMdModel;
 use isomorph_md::{LucyPair, MdEngine};
-use isomorph_spam::model::SpamModel;
+use isomorph_spam::model::AnySpamModel;
 use isomorph_spam::{LucyFluid, SpamEngine};
 
 /// An engine behind the one trait the integrators use, with a description for reports.
@@ -41,29 +41,43 @@ fn kernel(dimension: usize, h: f64) -> Result<Lucy> {
 }
 
 /// Builds the engine `kind` for the scene's model in box `bx`.
+///
+/// A model of the other engine is mapped to its twin ([`isomorph_md::twin`]): an MD engine
+/// for a SPAM `barotropic` model is its embedded-atom twin, a SPAM engine for an MD `eam`
+/// model is its barotropic twin, so one scene drives both engines.
 pub fn build_engine<const D: usize>(scene: &Scene, kind: EngineKind, bx: &SimulationBox<D>) -> Result<Engine<D>> {
     match kind {
         EngineKind::Md => {
-            let model = MdModel::from_value(&scene.model)?;
+            let model = isomorph_md::twin::md_model_for(&scene.model)?;
             match model {
-                MdModel::Lucy { h } => {
+                AnyMdModel::Lucy { h } => {
                     let potential = LucyPair::new(kernel(D, h)?);
                     let description = isomorph_md::PairPotential::describe(&potential);
                     let engine = MdEngine::new(potential, neighbourhood(scene, bx, h)?)?;
                     Ok(Engine { dynamics: Box::new(engine), description: format!("MD, {description}"), kind })
                 }
+                AnyMdModel::Eam(model) => {
+                    let (dynamics, description) =
+                        model.build::<D>(|cutoff| neighbourhood(scene, bx, cutoff), &scene.base_dir)?;
+                    Ok(Engine { dynamics, description, kind })
+                }
             }
         }
         EngineKind::Spam => {
-            let model = SpamModel::from_value(&scene.model)?;
+            let model = isomorph_md::twin::spam_model_for(&scene.model)?;
             match model {
-                SpamModel::Lucy { h } => {
+                AnySpamModel::Lucy { h } => {
                     let eos = LucyFluid;
                     let description = format!(
                         "SPAM, {}, Lucy kernel h = {h}",
                         isomorph_spam::EquationOfState::describe(&eos)
                     );
                     let engine = SpamEngine::new(eos, kernel(D, h)?, neighbourhood(scene, bx, h)?)?;
+                    Ok(Engine { dynamics: Box::new(engine), description, kind })
+                }
+                AnySpamModel::Barotropic(model) => {
+                    let engine = model.build::<D>(neighbourhood(scene, bx, model.cutoff())?, &scene.base_dir)?;
+                    let description = engine.describe();
                     Ok(Engine { dynamics: Box::new(engine), description, kind })
                 }
             }

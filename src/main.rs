@@ -3,7 +3,7 @@
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use isomorph::bench::{BenchResult, bench_one};
-use isomorph::compare::compare_lucy;
+use isomorph::compare::{CompareOptions, compare_twins};
 use isomorph::lyapunov::{LyapunovOptions, lyapunov, plot_lyapunov};
 use isomorph::run::run_scene;
 use isomorph::scenes;
@@ -56,19 +56,30 @@ only when the run completes; a failed run leaves none half-written.")]
     },
     /// Run a scene's SPAM and MD twins side by side and report how alike they move.
     #[command(long_about = "Run the SPAM and MD twins of a scene from one identical initial state, \
-with the same integrator, dt and pair order, and report: for how many steps they stayed \
-identical bit for bit, how far apart they drifted, and the energy offset the isomorphism \
-predicts (E_SPAM - E_MD = sum m^2 w(0)/2 for the Lucy fluid).\n\n\
+with the same integrator, dt and pair order, and report: the difference of their accelerations \
+at t = 0, for how many steps they stayed identical bit for bit, how fast and how far they \
+drifted apart, and the energy offset the isomorphism predicts (E_SPAM - E_MD = sum m^2 w(0)/2 \
+for the Lucy fluid, 0 for an embedded-atom twin).\n\n\
+Twins:\n  lucy   SPAM with P = rho^2/2 against MD with phi = m^2 w(r) (bit for bit)\n  \
+eam    SPAM with P = rho^3 - rho0 rho^2 against MD with Phi = sum (m/2)(rho_i - rho0)^2; also \
+measures the MD twin's largest Lyapunov exponent, which the separation's growth should match\n\n\
 Examples:\n  isomorph compare lucy\n  isomorph compare lucy --set mass=0.7\n  \
-isomorph compare lucy --set n=5000 --set steps=500 --json")]
+isomorph compare eam --set mass=0.7 --set model.embedding.eos.rho0=0.55\n  isomorph compare --eos tait --json")]
     Compare {
-        /// Which twin: `lucy` (SPAM with P = rho^2/2 against MD with phi = m^2 w).
-        twin: String,
+        /// Which twin: `lucy` or `eam` (default `eam` with --eos).
+        twin: Option<String>,
+        /// Replace the equation of state: lucy, cubic, polytrope (P = rho^3/3), tait
+        /// (B = 1/7, gamma = 7, rho0 = 1); tune with --set model.embedding.eos.KEY=VALUE (model.eos.KEY for a SPAM scene).
+        #[arg(long, value_name = "NAME")]
+        eos: Option<String>,
         /// A scene file replacing the built-in scene.
         #[arg(long, value_name = "FILE")]
         scene: Option<PathBuf>,
         #[command(flatten)]
         overrides: Overrides,
+        /// Also measure the MD twin's largest Lyapunov exponent (always on for `eam`).
+        #[arg(long)]
+        lyapunov: bool,
         /// Print one JSON object instead of the text report.
         #[arg(long)]
         json: bool,
@@ -203,20 +214,34 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 }
             }
         }
-        Command::Compare { twin, scene, overrides, json } => {
-            let base = match &scene {
+        Command::Compare { twin, eos, scene, overrides, lyapunov, json } => {
+            let twin = match (&twin, &eos) {
+                (Some(t), _) => t.clone(),
+                (None, Some(_)) => "eam".to_string(),
+                (None, None) => return Err("name a twin (`lucy` or `eam`) or an equation of state with --eos".into()),
+            };
+            if !matches!(twin.as_str(), "lucy" | "eam") {
+                return Err(format!("invalid twin: expected lucy or eam, got {twin:?}").into());
+            }
+            let mut base = match &scene {
                 Some(path) => Scene::read(path)?,
                 None => scenes::builtin(&twin)?,
             };
+            if let Some(name) = &eos {
+                let path = if base.model.get("kind").and_then(|k| k.as_str()) == Some("eam") {
+                    "model.embedding.eos"
+                } else {
+                    "model.eos"
+                };
+                base = base.with_overrides(&[format!("{path}={}", scenes::eos_json(name)?)])?;
+            }
             let scene = base.with_overrides(&overrides.set)?;
+            let options = CompareOptions { lyapunov: lyapunov || twin == "eam" };
             let bar = progress_bar(scene.steps);
             if json {
                 bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
             }
-            let report = match twin.as_str() {
-                "lucy" => compare_lucy(&scene, &mut |k| bar.set_position(k)),
-                other => Err(isomorph_core::CoreError::invalid("twin", format!("lucy, got {other:?}"))),
-            };
+            let report = compare_twins(&scene, &options, &mut |k| bar.set_position(k));
             bar.finish_and_clear();
             let report = report?;
             if json {

@@ -64,6 +64,7 @@ fn velocity_verlet_energy_error_scales_as_dt_squared() {
         assert!(coarse.drift < 1e-3, "{engine}: relative energy drift {:.3e} at dt = 0.1", coarse.drift);
         assert!((2.5..6.0).contains(&ratio), "{engine}: drift ratio {ratio:.2} for dt -> dt/2, expected ~4");
         for o in [&coarse, &fine] {
+            eprintln!("{engine}: |P(T) - P(0)| = {:.2e} (sum |p_i| = {:.2e})", o.momentum_change, o.momentum_scale);
             assert!(
                 o.momentum_change < 1e-12,
                 "{engine}: momentum changed by {:.3e} (sum |p_i| = {:.3e})",

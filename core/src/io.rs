@@ -101,6 +101,17 @@ fn cell_header<const D: usize>(bx: &SimulationBox<D>) -> (String, String) {
 /// ASE's `momenta` (m v) for ASE and as `vel` for exact round trips; numbers are printed
 /// in Rust's shortest round-trip form, so they read back bit for bit.
 pub fn extxyz_frame<const D: usize>(state: &ParticleState<D>, bx: &SimulationBox<D>, species: &str) -> String {
+    extxyz_frame_with_forces(state, bx, species, None)
+}
+
+/// An extended-XYZ frame with a `forces` column (`m a`, which ASE reads as the forces) when
+/// accelerations are given.
+pub fn extxyz_frame_with_forces<const D: usize>(
+    state: &ParticleState<D>,
+    bx: &SimulationBox<D>,
+    species: &str,
+    accelerations: Option<&[Vector<D>]>,
+) -> String {
     let (lattice, pbc) = cell_header(bx);
     let lo = bx.lower();
     let origin = (0..3).map(|a| format!("{:?}", if a < D { lo[a] } else { 0.0 })).collect::<Vec<_>>().join(" ");
@@ -108,8 +119,10 @@ pub fn extxyz_frame<const D: usize>(state: &ParticleState<D>, bx: &SimulationBox
     let _ = writeln!(out, "{}", state.len());
     let _ = writeln!(
         out,
-        "Lattice=\"{lattice}\" Origin=\"{origin}\" Properties=species:S:1:pos:R:3:masses:R:1:momenta:R:3:vel:R:3:density:R:1:specific_energy:R:1 Time={:?} Step={} pbc=\"{pbc}\"",
-        state.time, state.step
+        "Lattice=\"{lattice}\" Origin=\"{origin}\" Properties=species:S:1:pos:R:3:masses:R:1:momenta:R:3:vel:R:3:density:R:1:specific_energy:R:1{} Time={:?} Step={} pbc=\"{pbc}\"",
+        if accelerations.is_some() { ":forces:R:3" } else { "" },
+        state.time,
+        state.step
     );
     for i in 0..state.len() {
         let mut x = state.positions[i];
@@ -127,7 +140,13 @@ pub fn extxyz_frame<const D: usize>(state: &ParticleState<D>, bx: &SimulationBox
         for a in 0..3 {
             let _ = write!(out, " {:?}", if a < D { v[a] } else { 0.0 });
         }
-        let _ = writeln!(out, " {:?} {:?}", state.density[i], state.specific_energy[i]);
+        let _ = write!(out, " {:?} {:?}", state.density[i], state.specific_energy[i]);
+        if let Some(acc) = accelerations {
+            for a in 0..3 {
+                let _ = write!(out, " {:?}", if a < D { m * acc[i][a] } else { 0.0 });
+            }
+        }
+        let _ = writeln!(out);
     }
     out
 }
@@ -135,6 +154,15 @@ pub fn extxyz_frame<const D: usize>(state: &ParticleState<D>, bx: &SimulationBox
 /// One LAMMPS text-dump frame (`id type x y z vx vy vz mass`), with `%.17g`-equivalent
 /// precision.
 pub fn lammps_dump_frame<const D: usize>(state: &ParticleState<D>, bx: &SimulationBox<D>) -> String {
+    lammps_dump_frame_with_forces(state, bx, None)
+}
+
+/// A LAMMPS dump frame with `fx fy fz` columns when accelerations are given.
+pub fn lammps_dump_frame_with_forces<const D: usize>(
+    state: &ParticleState<D>,
+    bx: &SimulationBox<D>,
+    accelerations: Option<&[Vector<D>]>,
+) -> String {
     let mut out = String::with_capacity(state.len() * 160 + 300);
     let _ = writeln!(out, "ITEM: TIMESTEP\n{}", state.step);
     let _ = writeln!(out, "ITEM: NUMBER OF ATOMS\n{}", state.len());
@@ -146,7 +174,11 @@ pub fn lammps_dump_frame<const D: usize>(state: &ParticleState<D>, bx: &Simulati
         let (lo, hi) = if a < D { (bx.lower()[a], bx.upper()[a]) } else { (-0.5, 0.5) };
         let _ = writeln!(out, "{lo:?} {hi:?}");
     }
-    let _ = writeln!(out, "ITEM: ATOMS id type x y z vx vy vz mass");
+    let _ = writeln!(
+        out,
+        "ITEM: ATOMS id type x y z vx vy vz mass{}",
+        if accelerations.is_some() { " fx fy fz" } else { "" }
+    );
     for i in 0..state.len() {
         let mut x = state.positions[i];
         bx.wrap(&mut x);
@@ -158,7 +190,13 @@ pub fn lammps_dump_frame<const D: usize>(state: &ParticleState<D>, bx: &Simulati
         for a in 0..3 {
             let _ = write!(out, " {:?}", if a < D { v[a] } else { 0.0 });
         }
-        let _ = writeln!(out, " {:?}", state.masses[i]);
+        let _ = write!(out, " {:?}", state.masses[i]);
+        if let Some(acc) = accelerations {
+            for a in 0..3 {
+                let _ = write!(out, " {:?}", if a < D { state.masses[i] * acc[i][a] } else { 0.0 });
+            }
+        }
+        let _ = writeln!(out);
     }
     out
 }

@@ -4,15 +4,21 @@
 use crate::error::{CoreError, Result};
 use crate::geometry::SimulationBox;
 use crate::integrator::{Dynamics, Evaluation, Integrator};
-use crate::io::{AtomicFile, extxyz_frame, lammps_dump_frame};
+use crate::io::{AtomicFile, extxyz_frame_with_forces, lammps_dump_frame_with_forces};
+use crate::vector::Vector;
 use crate::observables::Thermo;
 use crate::state::ParticleState;
 use std::path::Path;
 
 /// Something that records frames of a run.
 pub trait Output<const D: usize> {
-    /// Records the current frame.
-    fn record(&mut self, state: &ParticleState<D>, bx: &SimulationBox<D>) -> Result<()>;
+    /// Records the current frame; `accelerations` are those of this state, when known.
+    fn record(
+        &mut self,
+        state: &ParticleState<D>,
+        bx: &SimulationBox<D>,
+        accelerations: Option<&[Vector<D>]>,
+    ) -> Result<()>;
     /// Completes the output (moves files into place).
     fn finish(self: Box<Self>) -> Result<()>;
 }
@@ -61,10 +67,15 @@ impl TrajectoryFile {
 }
 
 impl<const D: usize> Output<D> for TrajectoryFile {
-    fn record(&mut self, state: &ParticleState<D>, bx: &SimulationBox<D>) -> Result<()> {
+    fn record(
+        &mut self,
+        state: &ParticleState<D>,
+        bx: &SimulationBox<D>,
+        accelerations: Option<&[Vector<D>]>,
+    ) -> Result<()> {
         let frame = match self.format {
-            TrajectoryFormat::Extxyz => extxyz_frame(state, bx, &self.species),
-            TrajectoryFormat::LammpsDump => lammps_dump_frame(state, bx),
+            TrajectoryFormat::Extxyz => extxyz_frame_with_forces(state, bx, &self.species, accelerations),
+            TrajectoryFormat::LammpsDump => lammps_dump_frame_with_forces(state, bx, accelerations),
         };
         self.file.write_str(&frame)
     }
@@ -126,7 +137,7 @@ pub fn run<const D: usize>(
     let (first, _) = measure(engine, integrator, state, volume)?;
     check_finite(&first, state)?;
     for out in &mut outputs {
-        out.record(state, bx)?;
+        out.record(state, bx, integrator.current_rates().map(|r| r.accelerations.as_slice()))?;
     }
     let scale = first.total.abs().max(first.kinetic + first.potential.abs()).max(f64::MIN_POSITIVE);
     let mut report = RunReport { thermo: vec![first], ..Default::default() };
@@ -153,7 +164,7 @@ pub fn run<const D: usize>(
             report.thermo.push(thermo);
             if frame {
                 for out in &mut outputs {
-                    out.record(state, bx)?;
+                    out.record(state, bx, integrator.current_rates().map(|r| r.accelerations.as_slice()))?;
                 }
             }
         }

@@ -45,6 +45,15 @@ pub struct LatticeSpec {
     /// Lower corner of the block (default: the box's lower corner).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub origin: Option<Vec<f64>>,
+    /// Displace every site by a seeded uniform random vector of at most this length per
+    /// axis, as a fraction of the spacing (default 0: a perfect lattice, where forces vanish
+    /// by symmetry). Periodic sites are wrapped back into the box.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub jitter: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// An explicit box; without one, a lattice scene's box is the lattice block itself.
@@ -361,7 +370,25 @@ impl Scene {
                 None => SimulationBox::new(origin, lattice.extent(), boundaries([Boundary::Periodic; D]))?,
             };
             let n = lattice.len();
-            (ParticleState::new(lattice.positions(), vec![self.mass; n])?, bx)
+            let mut positions = lattice.positions();
+            if !(spec.jitter.is_finite() && (0.0..0.5).contains(&spec.jitter)) {
+                return Err(CoreError::invalid(
+                    "lattice.jitter",
+                    format!("a fraction of the spacing in [0, 0.5), got {}", spec.jitter),
+                ));
+            }
+            if spec.jitter > 0.0 {
+                // A stream of its own (seed + 1), so the velocities do not change with it.
+                let mut rng = crate::rng::Rng::new(self.seed.wrapping_add(1));
+                let amplitude = spec.jitter * lattice.spacing();
+                for x in &mut positions {
+                    for a in 0..D {
+                        x[a] += amplitude * (2.0 * rng.uniform() - 1.0);
+                    }
+                    bx.wrap(x);
+                }
+            }
+            (ParticleState::new(positions, vec![self.mass; n])?, bx)
         } else {
             let file = self.initial_state.as_deref().unwrap_or_default();
             let path = self.base_dir.join(file);

@@ -19,8 +19,8 @@ fn integrate(f: impl Fn(f64) -> f64, a: f64, b: f64, panels: usize) -> f64 {
         (0.0, 128.0 / 225.0),
         (-0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
         (0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
-        (-0.906_179_845_938_664_0, 0.236_926_885_056_189_1),
-        (0.906_179_845_938_664_0, 0.236_926_885_056_189_1),
+        (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
+        (0.906_179_845_938_664, 0.236_926_885_056_189_1),
     ];
     let width = (b - a) / panels as f64;
     let mut total = 0.0;
@@ -45,14 +45,16 @@ fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, intervals: usize) -> f64 {
     total * step / 3.0
 }
 
+/// A quadrature rule: the integral of a function over `[0, h]`.
+type Rule<'a> = &'a dyn Fn(&dyn Fn(f64) -> f64, f64) -> f64;
+
 /// The integral of `w` over the `D`-ball of radius `h`, by radial quadrature.
-fn ball_integral(w: &Lucy, dimension: usize, rule: &dyn Fn(&dyn Fn(f64) -> f64, f64) -> f64) -> f64 {
+fn ball_integral(w: &Lucy, dimension: usize, rule: Rule) -> f64 {
     let h = w.h();
     match dimension {
         1 => 2.0 * rule(&|r| w.value(r), h),
         2 => 2.0 * PI * rule(&|r| r * w.value(r), h),
-        3 => 4.0 * PI * rule(&|r| r * r * w.value(r), h),
-        d => panic!("no dimension {d}"),
+        _ => 4.0 * PI * rule(&|r| r * r * w.value(r), h),
     }
 }
 

@@ -283,13 +283,12 @@ fn capacity_overflow_is_an_error() {
         // Full: 4 each. Half: particle 0 holds all four of its neighbours (all j > 0).
         let per_particle = 4;
         let mut tight = NeighbourList::<2>::new(CUTOFF, SKIN, kind, Some(per_particle - 1)).expect("valid list");
-        match tight.build(&positions, &bx) {
-            Err(CoreError::NeighbourOverflow { count, capacity, .. }) => {
-                assert_eq!(capacity, per_particle - 1);
-                assert!(count >= per_particle, "{kind:?}: reported count {count}");
-            }
-            other => panic!("{kind:?}: expected NeighbourOverflow, got {other:?}"),
-        }
+        let err = tight.build(&positions, &bx).expect_err("capacity too small");
+        let CoreError::NeighbourOverflow { count, capacity, .. } = err else {
+            unreachable!("{kind:?}: expected NeighbourOverflow, got {err:?}")
+        };
+        assert_eq!(capacity, per_particle - 1);
+        assert!(count >= per_particle, "{kind:?}: reported count {count}");
         // Still refuses on the next attempt (no silently half-built list).
         assert!(matches!(tight.ensure(&positions, &bx), Err(CoreError::NeighbourOverflow { .. })));
         let mut enough = NeighbourList::<2>::new(CUTOFF, SKIN, kind, Some(per_particle)).expect("valid list");

@@ -1,7 +1,9 @@
 //! The molecular-dynamics engine of isomorph.
 //!
 //! Pair potentials implement [`PairPotential`]; [`MdEngine`] integrates Newton's equations
-//! for any of them with the core's integrators, neighbour lists and boxes.
+//! for any of them with the core's integrators, neighbour lists and boxes. [`EamEngine`] does
+//! the same for embedded-atom models (any [`Embedding`]), the twins of barotropic SPAM
+//! ([`twin`]).
 //!
 //! ```
 //! use isomorph_core::{kernel::Lucy, geometry::SimulationBox, neighbour::ListKind,
@@ -21,9 +23,16 @@
 //! assert_eq!(state.velocities[0].x, -state.velocities[1].x);
 //! ```
 
+pub mod eam;
 pub mod engine;
 pub mod model;
 pub mod potential;
+pub mod twin;
 
 pub use engine::MdEngine;
+pub use eam::{
+    ClosedFormEmbedding, DensityFunction, EamEngine, Embedding, EmbeddingEos, KernelDensity, NoPair, SetflGrid,
+    SpamEmbedding, TabulatedDensity, TabulatedEmbedding, TabulatedPair,
+};
+pub use model::{AnyMdModel, EamModel, EmbeddingSpec};
 pub use potential::{LucyPair, PairPotential};

@@ -80,6 +80,7 @@ fn force_error<const D: usize>(bx: &SimulationBox<D>, n: usize, seed: u64, kind:
     // Newton's third law: the total force vanishes.
     let total = (0..n).fold(Vector::<D>::zeros(), |f, i| f + rates.accelerations[i] * state.masses[i]);
     assert!(total.norm() < 1e-13 * n as f64 * largest, "{D}D: total force {total:?}");
+    eprintln!("{D}D {kind:?}: max |F - F_fd| / max |F| = {:.2e}", worst / largest);
     worst / largest
 }
 

@@ -2,6 +2,7 @@
 //! motion `dv_i/dt = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) grad_i w_ij`.
 
 use crate::eos::EquationOfState;
+use isomorph_core::addons::AddOns;
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates};
 use isomorph_core::kernel::WeightFunction;
 use isomorph_core::neighbour::ListKind;
@@ -10,12 +11,15 @@ use isomorph_core::pairs::{ordered_sum, sum_pair_scalars, sum_pair_vectors};
 use isomorph_core::state::ParticleState;
 use isomorph_core::{CoreError, Result};
 
-/// Smooth-particle applied mechanics for a barotropic fluid.
+/// Smooth-particle applied mechanics for a barotropic fluid, optionally with the shared
+/// Hamiltonian [`AddOns`] (core potential, density-gradient energy): their forces are added
+/// to the accelerations divided by each particle's mass, their energy to the internal energy.
 #[derive(Debug)]
 pub struct SpamEngine<const D: usize, E: EquationOfState, K: WeightFunction> {
     eos: E,
     kernel: K,
     neighbourhood: Neighbourhood<D>,
+    addons: AddOns<D, K>,
     /// `P_i / rho_i^2`, the per-particle factor of the pair term.
     pressure_over_rho2: Vec<f64>,
     virial: Vec<f64>,
@@ -31,7 +35,42 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> SpamEngine<D, E, K> 
                 format!("at least the kernel support {}, got {}", kernel.support(), neighbourhood.list.cutoff()),
             ));
         }
-        Ok(Self { eos, kernel, neighbourhood, pressure_over_rho2: Vec::new(), virial: Vec::new() })
+        Ok(Self {
+            eos,
+            kernel,
+            neighbourhood,
+            addons: AddOns::none(),
+            pressure_over_rho2: Vec::new(),
+            virial: Vec::new(),
+        })
+    }
+
+    /// The engine with Hamiltonian add-ons (the neighbour cutoff must cover their range).
+    pub fn with_addons(mut self, addons: AddOns<D, K>) -> Result<Self> {
+        if self.neighbourhood.list.cutoff() < addons.range() {
+            return Err(CoreError::invalid(
+                "neighbour cutoff",
+                format!("at least the add-ons' range {}, got {}", addons.range(), self.neighbourhood.list.cutoff()),
+            ));
+        }
+        self.addons = addons;
+        Ok(self)
+    }
+
+    /// The Hamiltonian add-ons.
+    pub fn addons(&self) -> &AddOns<D, K> {
+        &self.addons
+    }
+
+    /// A description for reports.
+    pub fn describe(&self) -> String {
+        let mut text = format!("SPAM, {}, kernel support h = {}", self.eos.describe(), self.kernel.support());
+        let addons = self.addons.describe();
+        if !addons.is_empty() {
+            text.push_str(", ");
+            text.push_str(&addons);
+        }
+        text
     }
 
     /// The equation of state.
@@ -75,14 +114,20 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
         self.compute_density(state)?;
         self.pressure_over_rho2.resize(n, 0.0);
         for (i, (a, &rho)) in self.pressure_over_rho2.iter_mut().zip(&state.density).enumerate() {
-            let p = self.eos.pressure(rho);
-            *a = p / (rho * rho);
-            if !a.is_finite() {
+            // The density is checked against the EOS's domain first, so an out-of-range
+            // state is an error naming the particle, never a NaN.
+            let checked = self.eos.check_density(rho);
+            *a = self.eos.pressure_over_rho2(rho);
+            if checked.is_err() || !a.is_finite() {
+                let why = match checked {
+                    Err(e) => e.to_string(),
+                    Ok(()) => format!("P/rho^2 = {a}"),
+                };
                 return Err(CoreError::Unstable {
                     step: state.step,
                     time: state.time,
                     reason: format!(
-                        "particle {i}: density {rho} gives pressure {p} from {}; the state has left the equation of state's range",
+                        "particle {i}: density {rho} is outside the range of {} ({why}); the state has left the equation of state's range",
                         self.eos.describe()
                     ),
                 });
@@ -119,6 +164,12 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
                 &mut self.virial,
             );
         }
+        if !self.addons.is_empty() {
+            self.addons.compute(&self.neighbourhood.list, &state.positions, masses);
+            for ((a, f), m) in rates.accelerations.iter_mut().zip(self.addons.forces()).zip(masses) {
+                *a += *f / *m;
+            }
+        }
         Ok(())
     }
 
@@ -130,7 +181,13 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
         // The loop's virial is in accelerations; the mechanical (force) virial weights it
         // by each particle's mass, the virial of the MD twin.
         let virial: Vec<f64> = self.virial.iter().zip(&state.masses).map(|(v, m)| v * m).collect();
-        Ok(Evaluation { potential_energy: ordered_sum(&internal), virial: ordered_sum(&virial) })
+        let mut evaluation = Evaluation { potential_energy: ordered_sum(&internal), virial: ordered_sum(&virial) };
+        if !self.addons.is_empty() {
+            evaluation.potential_energy +=
+                self.addons.energy(&self.neighbourhood.list, &state.positions, &state.masses);
+            evaluation.virial += self.addons.virial();
+        }
+        Ok(evaluation)
     }
 
     fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {

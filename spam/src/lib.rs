@@ -25,4 +25,5 @@ pub mod eos;
 pub mod model;
 
 pub use engine::SpamEngine;
-pub use eos::{EquationOfState, LucyFluid};
+pub use eos::{AnyEos, CubicFluid, EquationOfState, LucyFluid, Polytrope, SetflEos, Tabulated, Tait};
+pub use model::{AnySpamModel, BarotropicModel, EosSpec};

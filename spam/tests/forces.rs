@@ -88,6 +88,7 @@ fn acceleration_error<const D: usize>(
     // Momentum: sum m a = 0.
     let total = (0..n).fold(Vector::<D>::zeros(), |f, i| f + rates.accelerations[i] * state.masses[i]);
     assert!(total.norm() < 1e-12 * largest * n as f64, "{D}D {kind:?}: total force {total:?}");
+    eprintln!("{D}D {kind:?}: max |a - a_fd| / max |a| = {:.2e}", worst / largest);
     worst / largest
 }
 
