@@ -64,6 +64,14 @@ pub fn build_engine<const D: usize>(scene: &Scene, kind: EngineKind, bx: &Simula
             }
         }
         EngineKind::Spam => {
+            // Non-barotropic SPAM (energy equation, viscosity, conduction, gravity): spam::continuum.
+            if isomorph_spam::continuum_model::is_continuum(&scene.model) {
+                let model = isomorph_spam::continuum_model::ContinuumModel::from_value(&scene.model)?;
+                let hood = neighbourhood(scene, bx, model.h)?;
+                let engine = model.build::<D>(hood, &scene.base_dir, Some(scene.dt), scene.lattice.is_some())?;
+                let description = engine.describe();
+                return Ok(Engine { dynamics: Box::new(engine), description, kind });
+            }
             let model = isomorph_md::twin::spam_model_for(&scene.model)?;
             match model {
                 AnySpamModel::Lucy { h } => {
@@ -76,7 +84,7 @@ pub fn build_engine<const D: usize>(scene: &Scene, kind: EngineKind, bx: &Simula
                     Ok(Engine { dynamics: Box::new(engine), description, kind })
                 }
                 AnySpamModel::Barotropic(model) => {
-                    let engine = model.build::<D>(neighbourhood(scene, bx, model.cutoff())?, &scene.base_dir)?;
+                    let engine = model.build::<D>(|cutoff| neighbourhood(scene, bx, cutoff), &scene.base_dir)?;
                     let description = engine.describe();
                     Ok(Engine { dynamics: Box::new(engine), description, kind })
                 }

@@ -17,6 +17,7 @@ pub mod lyapunov;
 pub mod plot;
 pub mod run;
 pub mod scenes;
+pub mod validate;
 
 /// Dispatches a const-generic function on a runtime dimension.
 #[macro_export]

@@ -130,6 +130,23 @@ Examples:
         name: String,
     },
     /// Measure atom-steps per second of the engines on the Lucy fluid (2D, density 1, h = 3).
+    /// Run built-in verification problems against their analytic answers.
+    #[command(long_about = "Run built-in verification problems (sound speeds, a shear wave's and a temperature profile's decay) and compare each with its analytic answer: measured, expected, relative_error, passed.\n\n\
+Examples:\n  isomorph validate --list\n  isomorph validate all\n  isomorph validate shear-wave --resolution 96 --json\n\n\
+Exits with an error if any problem fails its tolerance.")]
+    Validate {
+        /// A problem's name, or `all`.
+        name: Option<String>,
+        /// List the problems.
+        #[arg(long)]
+        list: bool,
+        /// Wavelength in lattice cells (default: each problem's own, 48).
+        #[arg(long, value_name = "L")]
+        resolution: Option<usize>,
+        /// Print JSON (one object, or an array for `all`).
+        #[arg(long)]
+        json: bool,
+    },
     Bench {
         /// Engines to time.
         #[arg(long, value_delimiter = ',', default_value = "md,spam")]
@@ -299,6 +316,37 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
         Command::Scene { name } => {
             let scene = scenes::builtin(&name)?;
             println!("{}", serde_json::to_string_pretty(&scene.to_value())?);
+        }
+        Command::Validate { name, list, resolution, json } => {
+            use isomorph::validate::{PROBLEMS, problem, run_problem};
+            if list {
+                for p in PROBLEMS {
+                    println!("{:<17} (tolerance {:.0}%) {}", p.name, 100.0 * p.tolerance, p.description);
+                }
+                return Ok(());
+            }
+            let name = name.ok_or("name a problem, `all`, or --list")?;
+            let problems: Vec<_> = if name == "all" { PROBLEMS.iter().collect() } else { vec![problem(&name)?] };
+            let mut results = Vec::new();
+            for p in problems {
+                let v = run_problem(p, resolution)?;
+                if !json {
+                    println!("{}", v.to_text());
+                }
+                results.push(v);
+            }
+            if json {
+                let text = if name == "all" {
+                    serde_json::to_string_pretty(&results)?
+                } else {
+                    serde_json::to_string_pretty(&results[0])?
+                };
+                println!("{text}");
+            }
+            let failed: Vec<&str> = results.iter().filter(|v| !v.passed).map(|v| v.name.as_str()).collect();
+            if !failed.is_empty() {
+                return Err(format!("{} problem(s) outside their tolerance: {}", failed.len(), failed.join(", ")).into());
+            }
         }
         Command::Bench { engine, counts, bench_threads, steps, list, json } => {
             let mut results: Vec<BenchResult> = Vec::new();

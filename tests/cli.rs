@@ -165,7 +165,7 @@ fn good_scenes_run_and_write_their_outputs() {
         let last = frames.last().expect("a frame");
         assert!(last[1].contains(&format!("Step={steps}")), "{name}: {}", last[1]);
         let final_frame = &xyz_frames(&out.join("final.xyz"))[0];
-        assert_eq!(final_frame, last, "{name}: final.xyz differs from the last trajectory frame");
+        same_frame(final_frame, last).unwrap_or_else(|e| unreachable!("{name}: final.xyz vs last trajectory frame: {e}"));
         // LAMMPS dump when asked for: same number of frames, same final positions.
         let formats: Vec<&str> = definition["output"]["formats"]
             .as_array()
@@ -182,6 +182,40 @@ fn good_scenes_run_and_write_their_outputs() {
             }
         }
     }
+}
+
+/// Whether `state` (a final.xyz frame) is `frame` (a trajectory frame, which may carry extra
+/// columns such as forces after the state's): same header fields, and each particle line of
+/// `state` is the start of the matching line of `frame`.
+fn same_frame(state: &[String], frame: &[String]) -> Result<(), String> {
+    if state.len() != frame.len() {
+        return Err(format!("{} lines vs {}", state.len(), frame.len()));
+    }
+    let field = |header: &str, key: &str| -> Option<String> {
+        let start = header.find(&format!("{key}="))? + key.len() + 1;
+        let rest = &header[start..];
+        let end = match rest.strip_prefix('"') {
+            Some(quoted) => quoted.find('"')? + 2,
+            None => rest.find(' ').unwrap_or(rest.len()),
+        };
+        Some(rest[..end].to_string())
+    };
+    for key in ["Lattice", "Origin", "Time", "Step", "pbc"] {
+        if field(&state[1], key) != field(&frame[1], key) {
+            return Err(format!("header field {key} differs:\n{}\n{}", state[1], frame[1]));
+        }
+    }
+    let (p, q) = (field(&state[1], "Properties").unwrap_or_default(), field(&frame[1], "Properties").unwrap_or_default());
+    if !q.starts_with(&p) {
+        return Err(format!("Properties {p} is not a prefix of {q}"));
+    }
+    for (a, b) in state[2..].iter().zip(&frame[2..]) {
+        let (ta, tb): (Vec<&str>, Vec<&str>) = (a.split_whitespace().collect(), b.split_whitespace().collect());
+        if tb.len() < ta.len() || ta[..] != tb[..ta.len()] {
+            return Err(format!("particle line differs:\n{a}\n{b}"));
+        }
+    }
+    Ok(())
 }
 
 /// Particle lines of a one-frame extended-XYZ file (the header has the time and step).
@@ -321,13 +355,28 @@ fn compare_lucy_json_has_the_report_keys() {
 }
 
 #[test]
-fn compare_lucy_with_mass_07_reports_a_difference() {
+fn compare_lucy_with_mass_07_stays_identical() {
     let result = binary()
         .args(["compare", "lucy", "--json", "--set", "n=200", "--set", "steps=20", "--set", "mass=0.7"])
         .output()
         .expect("the binary starts");
     assert!(result.status.success(), "{}", text(&result.stderr));
     let report: Value = serde_json::from_str(&text(&result.stdout)).expect("stdout is one JSON object");
+    assert!(report["first_difference_step"].is_null(), "{report}");
+    assert_eq!(report["identical_steps"].as_u64(), Some(20), "{report}");
+}
+
+#[test]
+fn compare_eam_reports_separation_and_lyapunov() {
+    let result = binary()
+        .args(["compare", "eam", "--json", "--set", "n=200", "--set", "steps=400"])
+        .output()
+        .expect("the binary starts");
+    assert!(result.status.success(), "{}", text(&result.stderr));
+    let report: Value = serde_json::from_str(&text(&result.stdout)).expect("stdout is one JSON object");
+    for key in ["force_max_relative_difference_t0", "separation", "separation_growth_rate", "lyapunov_exponent", "lyapunov_uncertainty"] {
+        assert!(report.get(key).is_some(), "missing {key}: {report}");
+    }
     assert!(report["first_difference_step"].as_u64().is_some(), "{report}");
-    assert!(report["max_position_difference"].as_f64().expect("difference") < 1e-6);
+    assert!(report["lyapunov_exponent"].as_f64().expect("exponent") > 0.0, "{report}");
 }

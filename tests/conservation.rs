@@ -95,3 +95,23 @@ fn leapfrog_energy_error_scales_as_dt_squared() {
     assert!((2.5..6.0).contains(&ratio), "leapfrog drift ratio {ratio:.2}");
     assert!(coarse.momentum_change < 1e-12);
 }
+
+/// The same check with reflecting walls on every side. It still fails: a specular bounce in
+/// the middle of a step is not time-symmetric with the half kicks around it, so the drift
+/// does not fall as dt^2. Walls used to act at the end of the step (after the force
+/// evaluation), which made it first order (T = 0.3, t = 20: 9.3e-2 at dt = 0.1, 4.6e-2 at
+/// 0.05); since they act right after the drift (`Dynamics::after_drift`) it is 3.8e-3 at
+/// dt = 0.1 and 4.5e-3 at 0.05, 10-25 times smaller but not converging (the periodic twin of
+/// the scene: 1.6e-4, 4.1e-5). A smooth wall potential would make it second order.
+#[test]
+#[ignore = "reflecting walls: energy error small but not O(dt^2); see the comment"]
+fn reflecting_walls_energy_error_scales_as_dt_squared() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/good/reflecting_walls.json");
+    let s = Scene::read(path).expect("scene").with_overrides(&["temperature=0.3".into()]).expect("overrides");
+    let coarse = nve(&s, EngineKind::Md, IntegratorKind::VelocityVerlet, 0.1);
+    let fine = nve(&s, EngineKind::Md, IntegratorKind::VelocityVerlet, 0.05);
+    let ratio = coarse.drift / fine.drift;
+    eprintln!("reflecting walls: drift {:.3e} / {:.3e} = {ratio:.2}", coarse.drift, fine.drift);
+    assert!((2.5..6.0).contains(&ratio), "reflecting walls: drift ratio {ratio:.2} for dt -> dt/2, expected ~4");
+    assert!(coarse.drift < 1e-3, "reflecting walls: drift {:.3e} at dt = 0.1", coarse.drift);
+}

@@ -2,7 +2,7 @@
 //! with phi = m^2 w on one random configuration, and the `compare lucy` report on a small
 //! scene.
 
-use isomorph::compare::compare_lucy;
+use isomorph::compare::{CompareOptions, compare_lucy, compare_twins};
 use isomorph::core::geometry::{Boundary, SimulationBox};
 use isomorph::core::integrator::{Dynamics, Rates};
 use isomorph::core::kernel::Lucy;
@@ -82,13 +82,16 @@ fn spam_accelerations_equal_md_accelerations() {
 }
 
 #[test]
-fn unit_mass_twins_are_bitwise_equal() {
+fn lucy_twins_are_bitwise_equal_for_any_mass() {
+    // SPAM forms the pair force m_i m_j (P_i/rho_i^2 + P_j/rho_j^2)(-w'/r) and MD
+    // m_i m_j (-w'/r); with P/rho^2 = 0.5 exactly the bracket is exactly 1, so the two are the
+    // same arithmetic, and both divide by m_i.
     for bx in boxes() {
-        for seed in [4, 5] {
+        for (mass, seed) in [(1.0, 4), (1.0, 5), (0.7, 6), (1.3, 7)] {
             for kind in [ListKind::Full, ListKind::Half] {
-                let state = random_configuration(1.0, seed, &bx);
+                let state = random_configuration(mass, seed, &bx);
                 let t = twins(&state, &bx, kind);
-                assert_eq!(t.md_acc, t.spam_acc, "m = 1, {kind:?}, seed {seed}: accelerations differ");
+                assert_eq!(t.md_acc, t.spam_acc, "m = {mass}, {kind:?}, seed {seed}: accelerations differ");
             }
         }
     }
@@ -164,18 +167,30 @@ fn compare_lucy_half_list_unit_mass_is_identical() {
 }
 
 #[test]
-fn compare_lucy_mass_07_differs_but_stays_close() {
+fn compare_lucy_mass_07_is_identical_too() {
     let report = compare_lucy(&small_scene(&["mass=0.7"]), &mut |_| {}).expect("compare runs");
     assert_eq!(report.masses, vec![0.7]);
-    let first = report.first_difference_step.expect("m = 0.7 twins differ by rounding");
-    eprintln!(
-        "m = 0.7: first difference after step {first}, max position difference {:.3e}, offset error {:.2e}",
-        report.max_position_difference, report.energy_offset_relative_error
-    );
-    assert_eq!(report.identical_steps, first - 1);
-    assert!(report.max_position_difference > 0.0);
-    assert!(report.max_position_difference < 1e-6, "{:.3e}", report.max_position_difference);
+    assert_eq!(report.first_difference_step, None);
+    assert_eq!(report.identical_steps, 100);
     let expected = report.n_particles as f64 * 0.49 * 5.0 / (2.0 * PI * H * H);
     assert!((report.energy_offset_expected - expected).abs() < 1e-12 * expected);
-    assert!(report.energy_offset_relative_error < 1e-9, "{:.3e}", report.energy_offset_relative_error);
+    assert!(report.energy_offset_relative_error < 1e-12, "{:.3e}", report.energy_offset_relative_error);
+}
+
+#[test]
+fn compare_eam_twins_separate_from_round_off_and_stay_close() {
+    // The closed-form embedding F' = m (rho - rho0) and SPAM's P/rho^2 = rho - rho0 + rounding
+    // are different arithmetic: the twins differ after the first steps, by round-off that
+    // grows, but stay far below the spacing over a short run.
+    let scene = scenes::builtin("eam")
+        .expect("built-in scene")
+        .with_overrides(&["n=200".to_string(), "steps=200".to_string()])
+        .expect("valid overrides");
+    let report = compare_twins(&scene, &CompareOptions::default(), &mut |_| {}).expect("compare runs");
+    assert!(report.force_max_relative_difference_t0 < 1e-13, "{:.2e}", report.force_max_relative_difference_t0);
+    assert!(report.force_max_relative_difference_t0 > 0.0, "different arithmetic should differ somewhere");
+    let first = report.first_difference_step.expect("EAM twins differ by rounding");
+    assert_eq!(report.identical_steps, first - 1);
+    assert!(report.max_position_difference > 0.0 && report.max_position_difference < 1e-8, "{:.3e}", report.max_position_difference);
+    assert!(report.energy_offset_relative_error < 1e-10, "{:.3e}", report.energy_offset_relative_error);
 }

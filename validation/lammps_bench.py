@@ -20,7 +20,7 @@ Run it with the venv python from setup.sh, e.g.
   PY=$(bash validation/setup.sh | tail -1)
   $PY validation/lammps_bench.py --style table --n 20000 --steps 200
   $PY validation/lammps_bench.py --style eam --n 80000 --threads 2
-  $PY validation/lammps_bench.py --style table --n 80000 --mpi 2
+  $PY validation/lammps_bench.py --style table --n 80000 --steps 750 --mpi 2   (--mpi needs --steps)
 """
 
 from __future__ import annotations

@@ -54,6 +54,14 @@ pub trait Dynamics<const D: usize> {
         false
     }
 
+    /// Called right after every position update, before the rates of the new positions are
+    /// computed: where walls act, so the forces are evaluated where the particles really
+    /// are. The default does nothing (walls then act only in `end_of_step`).
+    fn after_drift(&mut self, state: &mut ParticleState<D>) -> Result<()> {
+        let _ = state;
+        Ok(())
+    }
+
     /// Called after each completed step: apply walls, wrap and rebuild neighbour lists.
     fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()>;
 
@@ -222,6 +230,7 @@ impl<const D: usize> Integrator<D> {
         kick(&mut state.velocities, &self.rates.accelerations, half);
         kick_scalar(&mut state.specific_energy, &self.rates.energy_rates, half);
         drift(&mut state.positions, &state.velocities, dt);
+        dynamics.after_drift(state)?;
         dynamics.compute_rates(state, &mut self.rates)?;
         kick(&mut state.velocities, &self.rates.accelerations, half);
         kick_scalar(&mut state.specific_energy, &self.rates.energy_rates, half);
@@ -246,7 +255,12 @@ impl<const D: usize> Integrator<D> {
             self.half_energies.clone_from(&state.specific_energy);
             kick_scalar(&mut self.half_energies, &self.rates.energy_rates, 0.5 * dt);
         }
-        drift(&mut state.positions, &self.half_velocities, dt);
+        // Drift with the staggered velocities held in the state, so that walls acting after
+        // the drift reverse the velocities the drift used.
+        std::mem::swap(&mut state.velocities, &mut self.half_velocities);
+        drift(&mut state.positions, &state.velocities, dt);
+        dynamics.after_drift(state)?;
+        std::mem::swap(&mut state.velocities, &mut self.half_velocities);
         if !self.rates.energy_rates.is_empty() {
             // The energy equation needs velocities at the new time; the synchronous
             // estimate v(t) = v(t - dt/2) + a(t - dt) dt/2 is second-order accurate.
@@ -328,6 +342,7 @@ impl<const D: usize> Integrator<D> {
                 + k[3].accelerations[i])
                 * sixth;
         }
+        dynamics.after_drift(state)?;
         if with_energy {
             for i in 0..n {
                 state.specific_energy[i] += (k[0].energy_rates[i]

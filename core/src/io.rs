@@ -331,7 +331,7 @@ pub fn parse_extxyz<const D: usize>(text: &str, name: &str) -> Result<ExtxyzFram
     };
     let properties = get("Properties").unwrap_or_else(|| "species:S:1:pos:R:3".into());
     let spec: Vec<&str> = properties.split(':').collect();
-    if spec.len() % 3 != 0 {
+    if !spec.len().is_multiple_of(3) {
         return Err(err(2, format!("Properties: expected name:type:count triples, found {properties:?}")));
     }
     let mut columns: Vec<(String, char, usize, usize)> = Vec::new();

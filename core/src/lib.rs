@@ -22,6 +22,7 @@ pub mod lattice;
 pub mod neighbour;
 pub mod neighbourhood;
 pub mod observables;
+pub mod pair_terms;
 pub mod pairs;
 pub mod rng;
 pub mod runner;

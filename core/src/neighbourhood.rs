@@ -34,6 +34,14 @@ impl<const D: usize> Neighbourhood<D> {
 
     /// After a step: reflect particles at walls, then wrap and rebuild if due.
     pub fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {
+        self.apply_walls(state)?;
+        self.list.maintain(&mut state.positions, &self.bx).map(|_| ())
+    }
+
+    /// Mirrors particles that crossed a reflecting wall back inside (reversing their normal
+    /// velocity); an error if one is still outside or not finite, which only an unstable run
+    /// produces.
+    pub fn apply_walls(&self, state: &mut ParticleState<D>) -> Result<()> {
         for (i, (x, v)) in state.positions.iter_mut().zip(state.velocities.iter_mut()).enumerate() {
             if !self.bx.reflect(x, v) || x.iter().any(|c| !c.is_finite()) {
                 return Err(CoreError::Unstable {
@@ -46,6 +54,6 @@ impl<const D: usize> Neighbourhood<D> {
                 });
             }
         }
-        self.list.maintain(&mut state.positions, &self.bx).map(|_| ())
+        Ok(())
     }
 }

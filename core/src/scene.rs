@@ -329,7 +329,7 @@ impl Scene {
             return Err(CoreError::invalid("output.thermo_every", "at least 1, got 0"));
         }
         let drift = self.output.max_relative_energy_drift;
-        if !(drift > 0.0) {
+        if drift.is_nan() || drift <= 0.0 {
             return Err(CoreError::invalid("output.max_relative_energy_drift", format!("a fraction > 0, got {drift}")));
         }
         Ok(())

@@ -573,6 +573,10 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamic
         Ok(Evaluation { potential_energy, virial })
     }
 
+    fn after_drift(&mut self, state: &mut ParticleState<D>) -> Result<()> {
+        self.neighbourhood.apply_walls(state)
+    }
+
     fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {
         self.neighbourhood.end_of_step(state)
     }

@@ -89,6 +89,10 @@ impl<const D: usize, P: PairPotential> Dynamics<D> for MdEngine<D, P> {
         Ok(Evaluation { potential_energy: ordered_sum(&self.energy), virial: ordered_sum(&self.virial) })
     }
 
+    fn after_drift(&mut self, state: &mut ParticleState<D>) -> Result<()> {
+        self.neighbourhood.apply_walls(state)
+    }
+
     fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {
         self.neighbourhood.end_of_step(state)
     }

@@ -88,3 +88,27 @@ pub fn expected_energy_offset(spam: &AnySpamModel, masses: &[f64], dimension: us
         AnySpamModel::Barotropic(_) => Ok(0.0),
     }
 }
+
+/// The setfl tables of a barotropic SPAM model's embedded-atom twin for particles of mass
+/// `mass` in `dimension` dimensions ([`crate::eam::setfl_from_embedding`]: `F_EAM(rho_bar) =
+/// m e(rho_bar + m w(0))`, `f = m w(r)`, `r phi_core` as the pair part). A gradient add-on
+/// has no setfl form and is an error; files of the model resolve against `base_dir`.
+pub fn setfl_of_spam_model(
+    model: &BarotropicModel,
+    mass: f64,
+    dimension: usize,
+    grid: &crate::eam::SetflGrid,
+    base_dir: &std::path::Path,
+) -> Result<isomorph_core::setfl::Setfl> {
+    if model.gradient.is_some() {
+        return Err(CoreError::invalid(
+            "model.gradient",
+            "no density-gradient term: a setfl file holds F(rho), f(r) and phi(r) only",
+        ));
+    }
+    let kernel = model_kernel(dimension, model.h)?;
+    let core = model.core.as_ref().map(isomorph_core::addons::CorePotential::from_spec).transpose()?;
+    let eos = model.eos(base_dir)?;
+    let comment = format!("{} (isomorph SPAM model)", isomorph_spam::EquationOfState::describe(&eos));
+    crate::eam::setfl_from_embedding(&crate::SpamEmbedding::new(eos), mass, &kernel, core.as_ref(), grid, &comment)
+}

@@ -5,7 +5,6 @@ use crate::eos::EquationOfState;
 use isomorph_core::addons::AddOns;
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates};
 use isomorph_core::kernel::WeightFunction;
-use isomorph_core::neighbour::ListKind;
 use isomorph_core::neighbourhood::Neighbourhood;
 use isomorph_core::pairs::{ordered_sum, sum_pair_scalars, sum_pair_vectors};
 use isomorph_core::state::ParticleState;
@@ -137,32 +136,19 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
         let masses = &state.masses;
         let kernel = &self.kernel;
         let factor = &self.pressure_over_rho2;
-        if self.neighbourhood.list.kind() == ListKind::Half {
-            // A half list applies one pair scalar to both particles (with opposite signs), so
-            // the scalar must be symmetric in i and j: use the pair force
-            // m_i m_j (P_i/rho_i^2 + P_j/rho_j^2) (-w'/r) and divide by m_i afterwards. (The
-            // acceleration form m_j (...) below is only right for i, not for j, when masses
-            // differ.) The virial is brought back to the acceleration units of the full-list
-            // path, which `observe` weights by mass.
-            sum_pair_vectors(
-                &self.neighbourhood.list,
-                &state.positions,
-                |i, j, r2| -((masses[i] * masses[j]) * (factor[i] + factor[j])) * kernel.derivative_over_r_r2(r2),
-                &mut rates.accelerations,
-                &mut self.virial,
-            );
-            for ((a, v), m) in rates.accelerations.iter_mut().zip(self.virial.iter_mut()).zip(masses) {
-                *a /= *m;
-                *v /= *m;
-            }
-        } else {
-            sum_pair_vectors(
-                &self.neighbourhood.list,
-                &state.positions,
-                |i, j, r2| -(masses[j] * (factor[i] + factor[j])) * kernel.derivative_over_r_r2(r2),
-                &mut rates.accelerations,
-                &mut self.virial,
-            );
+        // The pair force m_i m_j (P_i/rho_i^2 + P_j/rho_j^2)(-w'/r), then a = F/m_i: the seed's
+        // m_J du_J/dt = -sum m_J m_K [(P/rho^2)_J + (P/rho^2)_K] grad w. The scalar is symmetric
+        // in i and j, as a half list needs, and it is the same arithmetic as the MD pair force
+        // m_i m_j (-w'/r) when P/rho^2 = 1/2, which is what keeps the Lucy twin bitwise.
+        sum_pair_vectors(
+            &self.neighbourhood.list,
+            &state.positions,
+            |i, j, r2| -((masses[i] * masses[j]) * (factor[i] + factor[j])) * kernel.derivative_over_r_r2(r2),
+            &mut rates.accelerations,
+            &mut self.virial,
+        );
+        for (a, m) in rates.accelerations.iter_mut().zip(masses) {
+            *a /= *m;
         }
         if !self.addons.is_empty() {
             self.addons.compute(&self.neighbourhood.list, &state.positions, masses);
@@ -178,16 +164,18 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
             *e = self.eos.specific_energy(rho);
         }
         let internal: Vec<f64> = state.specific_energy.iter().zip(&state.masses).map(|(e, m)| m * e).collect();
-        // The loop's virial is in accelerations; the mechanical (force) virial weights it
-        // by each particle's mass, the virial of the MD twin.
-        let virial: Vec<f64> = self.virial.iter().zip(&state.masses).map(|(v, m)| v * m).collect();
-        let mut evaluation = Evaluation { potential_energy: ordered_sum(&internal), virial: ordered_sum(&virial) };
+        let virial = &self.virial;
+        let mut evaluation = Evaluation { potential_energy: ordered_sum(&internal), virial: ordered_sum(virial) };
         if !self.addons.is_empty() {
             evaluation.potential_energy +=
                 self.addons.energy(&self.neighbourhood.list, &state.positions, &state.masses);
             evaluation.virial += self.addons.virial();
         }
         Ok(evaluation)
+    }
+
+    fn after_drift(&mut self, state: &mut ParticleState<D>) -> Result<()> {
+        self.neighbourhood.apply_walls(state)
     }
 
     fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {

@@ -162,7 +162,7 @@ impl EquationOfState for CubicFluid {
 }
 
 /// `P = K rho^gamma` (isentropic ideal gas), `e = K rho^(gamma-1)/(gamma-1)` (zero as
-/// `rho -> 0` for `gamma > 1`); for `gamma = 1` (isothermal) `e = K ln rho` (zero at `rho = 1`).
+/// `rho -> 0` for `gamma > 1`, as `rho -> infinity` for `gamma < 1`); for `gamma = 1` (isothermal) `e = K ln rho` (zero at `rho = 1`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Polytrope {
     /// `K > 0`.
@@ -253,7 +253,8 @@ impl EquationOfState for Tait {
 ///   filter), which keeps the cubic monotone between nodes; it is `C^1`, reproduces
 ///   quadratics exactly where the filter is inactive, and has an `O(h^3)` error for smooth
 ///   `P` (the parabola slopes are second-order). Example: a table of the cubic fluid with
-///   spacing `h = 10^-3` is reproduced to ~`1e-10` in `P` and `e`.
+///   spacing `h = 10^-3` on `[0.7, 2.5]` is reproduced to `4e-10` in `P` and `5e-13` in `e`
+///   (`spam/tests/eos.rs`).
 /// - **Energy**: `e(rho) = integral_{rho_first}^{rho} P(s)/s^2 ds` of the interpolant, done in
 ///   closed form per interval (`ln`, `1/s` and polynomial terms; a series for short
 ///   steps), cumulative sums precomputed with compensated summation; so `de/drho` equals

@@ -20,6 +20,8 @@
 //! assert_eq!(state.density[0], w0);
 //! ```
 
+pub mod continuum;
+pub mod continuum_model;
 pub mod engine;
 pub mod eos;
 pub mod model;

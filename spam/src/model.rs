@@ -146,18 +146,21 @@ impl BarotropicModel {
         AddOns::from_specs(self.core.as_ref(), self.gradient.as_ref(), &model_kernel(D, self.h)?)
     }
 
-    /// Builds the engine in `neighbourhood` (whose cutoff must cover [`cutoff`](Self::cutoff)).
+    /// Builds the engine; `neighbourhood(cutoff)` makes the neighbourhood for the model's
+    /// range ([`cutoff`](Self::cutoff)), once the parameters are checked; files are relative
+    /// to `base_dir`.
     pub fn build<const D: usize>(
         &self,
-        neighbourhood: Neighbourhood<D>,
+        neighbourhood: impl FnOnce(f64) -> Result<Neighbourhood<D>>,
         base_dir: &Path,
     ) -> Result<SpamEngine<D, AnyEos, Lucy>> {
         let kernel = model_kernel(D, self.h)?;
+        let addons = self.addons::<D>()?;
         if let EosSpec::Setfl { file } = &self.eos {
             check_setfl_density(&Setfl::read(base_dir.join(file))?, &kernel, file)?;
         }
         let eos = self.eos(base_dir)?;
-        SpamEngine::new(eos, kernel, neighbourhood)?.with_addons(self.addons::<D>()?)
+        SpamEngine::new(eos, kernel, neighbourhood(self.cutoff())?)?.with_addons(addons)
     }
 }
 

@@ -128,13 +128,13 @@ fn tabulated_interpolant_is_monotone() {
 }
 
 fn parse_error(text: &str) -> (Option<usize>, String) {
-    match Tabulated::parse(text, "bad.dat") {
-        Err(CoreError::Parse { line, message, path }) => {
+    match Tabulated::parse(text, "bad.dat").expect_err("an error") {
+        CoreError::Parse { line, message, path } => {
             assert_eq!(path, "bad.dat");
             (line, message)
         }
-        Err(other) => panic!("expected a parse error, got {other}"),
-        Ok(_) => panic!("expected an error for {text:?}"),
+        // Not a parse error: a line no test expects, so the caller's assertion fails.
+        other => (Some(usize::MAX), format!("expected a parse error, got {other}")),
     }
 }
 
@@ -222,4 +222,36 @@ fn setfl_eos_is_the_converse_of_the_embedding() {
         assert!((eos.specific_energy(rho) - cubic.specific_energy(rho)).abs() < 1e-13);
         assert!((eos.pressure(rho) - cubic.pressure(rho)).abs() < 1e-12 * cubic.pressure(rho).abs().max(1.0));
     }
+}
+
+#[test]
+fn tabulated_energy_is_the_exact_integral_of_its_interpolant() {
+    // A coarse, unevenly spaced table: steps from 2% to 50% of rho, so both the series (short
+    // steps) and the closed form (long steps) of the per-interval integral are used.
+    let rho = [0.5, 0.51, 0.6, 0.8, 1.1, 1.5, 2.2, 3.0];
+    let p: Vec<f64> = rho.iter().map(|r: &f64| 0.7 * r.powf(1.8) - 0.1).collect();
+    let table = Tabulated::new(rho.to_vec(), p, "coarse").expect("table");
+    // Composite Simpson of the interpolant's P/rho^2 from 0.5, interval by interval.
+    let simpson = |a: f64, b: f64| {
+        let n = 2000;
+        let h = (b - a) / n as f64;
+        let f = |s: f64| table.pressure(s) / (s * s);
+        let mut sum = f(a) + f(b);
+        for k in 1..n {
+            sum += f(a + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+        }
+        sum * h / 3.0
+    };
+    let mut reference = 0.0;
+    let mut worst = 0.0f64;
+    for w in rho.windows(2) {
+        for frac in [0.3, 0.77, 1.0] {
+            let x = w[0] + frac * (w[1] - w[0]);
+            let e = reference + simpson(w[0], x);
+            worst = worst.max((table.specific_energy(x) - e).abs());
+        }
+        reference += simpson(w[0], w[1]);
+    }
+    eprintln!("tabulated e against Simpson's rule of its interpolant: {worst:.1e}");
+    assert!(worst < 1e-12, "{worst:e}");
 }

@@ -1,0 +1,710 @@
+//! Non-barotropic SPAM: the energy equation with work and heat, Newtonian viscosity, heat
+//! conduction, gravity and damping (physics.md 1.3-1.5).
+//!
+//! Per particle the engine evolves the specific energy `e_i` besides positions and
+//! velocities. With `S = sigma/rho^2`, `sigma = -P I + tau`, `q = Q/rho^2` and
+//! `g_ij = grad_i w_ij = w'(r_ij) (x_i - x_j)/r_ij`:
+//!
+//! ```text
+//! dv_i/dt = sum_j m_j (S_i + S_j) . g_ij                          + g - v_i/tau_damp
+//! de_i/dt = -(1/2) sum_j m_j (S_i + S_j) : [(v_i - v_j) (x) g_ij] - sum_j m_j (q_i + q_j) . g_ij
+//! (grad v)_i = sum_j (m_j/rho_j) (v_j - v_i) (x) g_ij,   (grad T)_i = sum_j (m_j/rho_j)(T_j - T_i) g_ij
+//! tau = eta (L + L^T - (2/D) I tr L) + eta_V I tr L,      Q = -kappa grad T
+//! ```
+//!
+//! The brackets are symmetric in `i, j` and `g_ij` is antisymmetric, so
+//! `sum_i m_i (v_i^2/2 + e_i)` is conserved pair by pair (and momentum too), whatever the
+//! stress and flux; gravity adds `-sum m g.x` to the energy that is conserved.
+//!
+//! Each term is switched on only by the physics given to the engine: the main pair loop is
+//! generic over two `const bool` flags (viscosity, conduction) chosen once per evaluation,
+//! and the velocity- and temperature-gradient passes run only when their term is on, so
+//! what is off costs no pair work. Gravity and damping are per-particle additions after the
+//! pair loop, skipped when absent.
+
+use crate::eos::{AnyEos, EquationOfState};
+use isomorph_core::integrator::{Dynamics, Evaluation, Rates};
+use isomorph_core::kernel::WeightFunction;
+use isomorph_core::neighbourhood::Neighbourhood;
+use isomorph_core::pair_terms::{PairSum, sum_pair_terms};
+use isomorph_core::pairs::{ordered_sum, sum_pair_scalars};
+use isomorph_core::state::ParticleState;
+use isomorph_core::{CoreError, Result, Vector};
+use std::ops::AddAssign;
+
+pub use isomorph_core::pair_terms::Matrix;
+
+/// An equation of state `P(rho, e)` with its caloric side `T(rho, e)`, for fluids whose
+/// specific energy is an evolved variable. Boltzmann's constant and the particle mass are 1
+/// in the temperature's units, so `c_v` is per unit mass.
+pub trait ThermalEos: Send + Sync + std::fmt::Debug {
+    /// The pressure.
+    fn pressure(&self, rho: f64, e: f64) -> f64;
+    /// The temperature.
+    fn temperature(&self, rho: f64, e: f64) -> f64;
+    /// The specific heat at constant volume, `de/dT` at fixed `rho` (constant here).
+    fn heat_capacity(&self) -> f64;
+    /// The specific energy at density `rho` and temperature `t`.
+    fn specific_energy_at(&self, rho: f64, t: f64) -> f64;
+    /// The adiabatic (fixed-entropy) sound speed squared, `(dP/drho)_s`.
+    fn sound_speed_squared(&self, rho: f64, e: f64) -> f64;
+    /// `Ok` if `(rho, e)` is a state the equation of state is defined at.
+    fn check_state(&self, rho: f64, e: f64) -> Result<()>;
+    /// A short description for reports.
+    fn describe(&self) -> String;
+    /// Checks parameters; called once when an engine is built.
+    fn validate(&self) -> Result<()>;
+}
+
+/// The ideal gas `P = (gamma - 1) rho e`, `T = (gamma - 1) e`, `c_v = 1/(gamma - 1)`,
+/// `c^2 = gamma P/rho`. In 2D with `k = m = 1` the monatomic gas has `gamma = 2`: `P = rho e`,
+/// `e = T` (physics.md 7.1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IdealGas {
+    /// The ratio of specific heats, `> 1`.
+    pub gamma: f64,
+}
+
+impl ThermalEos for IdealGas {
+    #[inline(always)]
+    fn pressure(&self, rho: f64, e: f64) -> f64 {
+        (self.gamma - 1.0) * rho * e
+    }
+    #[inline(always)]
+    fn temperature(&self, _rho: f64, e: f64) -> f64 {
+        (self.gamma - 1.0) * e
+    }
+    fn heat_capacity(&self) -> f64 {
+        1.0 / (self.gamma - 1.0)
+    }
+    fn specific_energy_at(&self, _rho: f64, t: f64) -> f64 {
+        t / (self.gamma - 1.0)
+    }
+    fn sound_speed_squared(&self, _rho: f64, e: f64) -> f64 {
+        self.gamma * (self.gamma - 1.0) * e
+    }
+    fn check_state(&self, rho: f64, e: f64) -> Result<()> {
+        if !(rho.is_finite() && rho > 0.0) {
+            return Err(CoreError::invalid("rho", format!("a finite density > 0, got {rho}")));
+        }
+        if !(e.is_finite() && e >= 0.0) {
+            return Err(CoreError::invalid(
+                "specific energy",
+                format!("a finite specific energy >= 0 for the ideal gas, got {e}"),
+            ));
+        }
+        Ok(())
+    }
+    fn describe(&self) -> String {
+        format!("ideal gas P = (gamma - 1) rho e, gamma = {}", self.gamma)
+    }
+    fn validate(&self) -> Result<()> {
+        if self.gamma.is_finite() && self.gamma > 1.0 {
+            Ok(())
+        } else {
+            Err(CoreError::invalid("model.eos.gamma", format!("a finite ratio of specific heats > 1, got {}", self.gamma)))
+        }
+    }
+}
+
+/// A barotropic fluid that also carries heat: `P = P(rho)` of any barotropic equation of
+/// state, `e = e_baro(rho) + c_v T`. In the continuum, compression stores `P/rho^2 d rho` in
+/// `e_baro`, so the temperature changes only by viscous heating and conduction, and the sound
+/// speed is `sqrt(dP/drho)`. (Hoover's symmetric work term shares a pair's work equally, so
+/// per particle `T` moves a little under compression; its mass-weighted sum does not.) This
+/// is the fluid in which a temperature profile at rest stays at rest (no thermal pressure)
+/// and decays at `kappa k^2/(rho c_v)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaloricBarotrope {
+    /// The mechanical equation of state.
+    pub eos: AnyEos,
+    /// The specific heat, `> 0`.
+    pub c_v: f64,
+}
+
+impl ThermalEos for CaloricBarotrope {
+    #[inline(always)]
+    fn pressure(&self, rho: f64, _e: f64) -> f64 {
+        self.eos.pressure(rho)
+    }
+    #[inline(always)]
+    fn temperature(&self, rho: f64, e: f64) -> f64 {
+        (e - self.eos.specific_energy(rho)) / self.c_v
+    }
+    fn heat_capacity(&self) -> f64 {
+        self.c_v
+    }
+    fn specific_energy_at(&self, rho: f64, t: f64) -> f64 {
+        self.eos.specific_energy(rho) + self.c_v * t
+    }
+    fn sound_speed_squared(&self, rho: f64, _e: f64) -> f64 {
+        // A central difference; the barotropic trait has P(rho) only.
+        let (lo, hi) = self.eos.domain();
+        let step = 1e-5 * rho;
+        let (a, b) = ((rho - step).max(lo.max(f64::MIN_POSITIVE)), (rho + step).min(hi));
+        if b > a { (self.eos.pressure(b) - self.eos.pressure(a)) / (b - a) } else { 0.0 }
+    }
+    fn check_state(&self, rho: f64, e: f64) -> Result<()> {
+        self.eos.check_density(rho)?;
+        if e.is_finite() {
+            Ok(())
+        } else {
+            Err(CoreError::invalid("specific energy", format!("a finite specific energy, got {e}")))
+        }
+    }
+    fn describe(&self) -> String {
+        format!("{} with heat, c_v = {}", self.eos.describe(), self.c_v)
+    }
+    fn validate(&self) -> Result<()> {
+        self.eos.validate()?;
+        if self.c_v.is_finite() && self.c_v > 0.0 {
+            Ok(())
+        } else {
+            Err(CoreError::invalid("model.eos.c_v", format!("a finite specific heat > 0, got {}", self.c_v)))
+        }
+    }
+}
+
+/// Any thermal equation of state a scene can name.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AnyThermalEos {
+    /// [`IdealGas`].
+    IdealGas(IdealGas),
+    /// [`CaloricBarotrope`].
+    Caloric(CaloricBarotrope),
+}
+
+macro_rules! dispatch {
+    ($self:ident, $e:ident => $body:expr) => {
+        match $self {
+            AnyThermalEos::IdealGas($e) => $body,
+            AnyThermalEos::Caloric($e) => $body,
+        }
+    };
+}
+
+impl ThermalEos for AnyThermalEos {
+    #[inline]
+    fn pressure(&self, rho: f64, e: f64) -> f64 {
+        dispatch!(self, x => x.pressure(rho, e))
+    }
+    #[inline]
+    fn temperature(&self, rho: f64, e: f64) -> f64 {
+        dispatch!(self, x => x.temperature(rho, e))
+    }
+    fn heat_capacity(&self) -> f64 {
+        dispatch!(self, x => x.heat_capacity())
+    }
+    fn specific_energy_at(&self, rho: f64, t: f64) -> f64 {
+        dispatch!(self, x => x.specific_energy_at(rho, t))
+    }
+    fn sound_speed_squared(&self, rho: f64, e: f64) -> f64 {
+        dispatch!(self, x => x.sound_speed_squared(rho, e))
+    }
+    fn check_state(&self, rho: f64, e: f64) -> Result<()> {
+        dispatch!(self, x => x.check_state(rho, e))
+    }
+    fn describe(&self) -> String {
+        dispatch!(self, x => x.describe())
+    }
+    fn validate(&self) -> Result<()> {
+        dispatch!(self, x => x.validate())
+    }
+}
+
+/// Newtonian viscosity coefficients.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Viscosity {
+    /// Shear viscosity `eta >= 0`.
+    pub shear: f64,
+    /// Bulk viscosity `eta_V >= 0`.
+    pub bulk: f64,
+}
+
+/// Which terms beyond pressure the engine includes; `None` is off (and costs nothing).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContinuumPhysics<const D: usize> {
+    /// Newtonian viscosity.
+    pub viscosity: Option<Viscosity>,
+    /// Heat conductivity `kappa >= 0`.
+    pub conductivity: Option<f64>,
+    /// A constant acceleration; its potential `-m g.x` is counted in the energy.
+    pub gravity: Option<Vector<D>>,
+    /// A drag `-v/tau_damp` (energy is not conserved while it is on).
+    pub damping_time: Option<f64>,
+}
+
+impl<const D: usize> Default for ContinuumPhysics<D> {
+    fn default() -> Self {
+        Self { viscosity: None, conductivity: None, gravity: None, damping_time: None }
+    }
+}
+
+impl<const D: usize> ContinuumPhysics<D> {
+    /// Checks the coefficients; errors name the scene field.
+    pub fn validate(&self) -> Result<()> {
+        if let Some(v) = self.viscosity {
+            if !(v.shear.is_finite() && v.shear >= 0.0) {
+                return Err(CoreError::invalid("model.viscosity.shear", format!("a finite shear viscosity >= 0, got {}", v.shear)));
+            }
+            if !(v.bulk.is_finite() && v.bulk >= 0.0) {
+                return Err(CoreError::invalid("model.viscosity.bulk", format!("a finite bulk viscosity >= 0, got {}", v.bulk)));
+            }
+        }
+        if let Some(k) = self.conductivity
+            && !(k.is_finite() && k >= 0.0)
+        {
+            return Err(CoreError::invalid("model.conduction.kappa", format!("a finite conductivity >= 0, got {k}")));
+        }
+        if let Some(g) = self.gravity
+            && g.iter().any(|c| !c.is_finite())
+        {
+            return Err(CoreError::invalid("model.gravity", format!("finite components, got {:?}", g.as_slice())));
+        }
+        if let Some(t) = self.damping_time
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(CoreError::invalid("model.damping", format!("a finite damping time > 0, got {t}")));
+        }
+        Ok(())
+    }
+}
+
+/// How the specific energy starts, applied by [`ContinuumEngine::prepare`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum InitialEnergy {
+    /// Every particle at this specific energy.
+    SpecificEnergy(f64),
+    /// Every particle at this temperature (`e` from the equation of state at its density).
+    Temperature(f64),
+    /// Keep `state.specific_energy` as it is.
+    AsGiven,
+}
+
+/// One explicit stability limit on the time step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimeStepLimit {
+    /// `sound`, `viscous` or `conductive`.
+    pub name: &'static str,
+    /// The formula, for messages.
+    pub formula: &'static str,
+    /// Its value for the state it was computed for.
+    pub value: f64,
+}
+
+/// What the main pair loop accumulates per particle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Terms<const D: usize> {
+    acceleration: Vector<D>,
+    energy_rate: f64,
+    virial: f64,
+}
+
+impl<const D: usize> AddAssign for Terms<D> {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Self) {
+        self.acceleration += o.acceleration;
+        self.energy_rate += o.energy_rate;
+        self.virial += o.virial;
+    }
+}
+
+impl<const D: usize> PairSum for Terms<D> {
+    #[inline(always)]
+    fn zero() -> Self {
+        Self { acceleration: Vector::<D>::zeros(), energy_rate: 0.0, virial: 0.0 }
+    }
+}
+
+/// The non-barotropic SPAM engine (module docs give the equations).
+#[derive(Debug)]
+pub struct ContinuumEngine<const D: usize, E: ThermalEos, K: WeightFunction> {
+    eos: E,
+    kernel: K,
+    neighbourhood: Neighbourhood<D>,
+    physics: ContinuumPhysics<D>,
+    initial: InitialEnergy,
+    /// The time step to check against the stability limits at `prepare`.
+    dt: Option<f64>,
+    prepared: bool,
+    pressure_over_rho2: Vec<f64>,
+    temperature: Vec<f64>,
+    volume: Vec<f64>,
+    velocity_gradient: Vec<Matrix<D>>,
+    stress_over_rho2: Vec<Matrix<D>>,
+    temperature_gradient: Vec<Vector<D>>,
+    flux_over_rho2: Vec<Vector<D>>,
+    terms: Vec<Terms<D>>,
+}
+
+impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> {
+    /// An engine for `eos` with `kernel` in `neighbourhood`, with the terms of `physics`.
+    /// Gravity along a periodic axis is refused (its potential energy would jump when a
+    /// particle is wrapped).
+    pub fn new(
+        eos: E,
+        kernel: K,
+        neighbourhood: Neighbourhood<D>,
+        physics: ContinuumPhysics<D>,
+        initial: InitialEnergy,
+    ) -> Result<Self> {
+        eos.validate()?;
+        physics.validate()?;
+        if neighbourhood.list.cutoff() < kernel.support() {
+            return Err(CoreError::invalid(
+                "neighbour cutoff",
+                format!("at least the kernel support {}, got {}", kernel.support(), neighbourhood.list.cutoff()),
+            ));
+        }
+        if let Some(g) = physics.gravity {
+            for axis in 0..D {
+                if g[axis] != 0.0 && neighbourhood.bx.is_periodic(axis) {
+                    return Err(CoreError::invalid(
+                        format!("model.gravity[{axis}]"),
+                        "0 along a periodic axis (gravity needs a wall or an open axis to act along, or its potential energy jumps when particles wrap)",
+                    ));
+                }
+            }
+        }
+        match initial {
+            InitialEnergy::SpecificEnergy(e) if !e.is_finite() => {
+                return Err(CoreError::invalid("model.initial_specific_energy", format!("a finite value, got {e}")));
+            }
+            InitialEnergy::Temperature(t) if !(t.is_finite() && t >= 0.0) => {
+                return Err(CoreError::invalid("model.initial_temperature", format!("a finite temperature >= 0, got {t}")));
+            }
+            _ => {}
+        }
+        Ok(Self {
+            eos,
+            kernel,
+            neighbourhood,
+            physics,
+            initial,
+            dt: None,
+            prepared: false,
+            pressure_over_rho2: Vec::new(),
+            temperature: Vec::new(),
+            volume: Vec::new(),
+            velocity_gradient: Vec::new(),
+            stress_over_rho2: Vec::new(),
+            temperature_gradient: Vec::new(),
+            flux_over_rho2: Vec::new(),
+            terms: Vec::new(),
+        })
+    }
+
+    /// Checks `dt` against the stability limits when the engine is prepared: a larger `dt`
+    /// is refused with an error naming the limit.
+    pub fn with_time_step_check(mut self, dt: f64) -> Self {
+        self.dt = Some(dt);
+        self
+    }
+
+    /// The equation of state.
+    pub fn eos(&self) -> &E {
+        &self.eos
+    }
+
+    /// The kernel.
+    pub fn kernel(&self) -> &K {
+        &self.kernel
+    }
+
+    /// The physics switched on.
+    pub fn physics(&self) -> &ContinuumPhysics<D> {
+        &self.physics
+    }
+
+    /// The box and neighbour list.
+    pub fn neighbourhood(&self) -> &Neighbourhood<D> {
+        &self.neighbourhood
+    }
+
+    /// Per-particle temperatures of the last evaluation.
+    pub fn temperatures(&self) -> &[f64] {
+        &self.temperature
+    }
+
+    /// A description for reports.
+    pub fn describe(&self) -> String {
+        let mut text = format!("SPAM continuum, {}, kernel support h = {}", self.eos.describe(), self.kernel.support());
+        if let Some(v) = self.physics.viscosity {
+            text.push_str(&format!(", viscosity eta = {}, eta_V = {}", v.shear, v.bulk));
+        }
+        if let Some(k) = self.physics.conductivity {
+            text.push_str(&format!(", conduction kappa = {k}"));
+        }
+        if let Some(g) = self.physics.gravity {
+            text.push_str(&format!(", gravity {:?}", g.as_slice()));
+        }
+        if let Some(t) = self.physics.damping_time {
+            text.push_str(&format!(", damping time {t}"));
+        }
+        text
+    }
+
+    /// `rho_i = sum_j m_j w(r_ij)`, self term included, written to `state.density`.
+    pub fn compute_density(&mut self, state: &mut ParticleState<D>) -> Result<()> {
+        self.neighbourhood.prepare(state)?;
+        let n = state.len();
+        state.density.resize(n, 0.0);
+        let masses = &state.masses;
+        let kernel = &self.kernel;
+        sum_pair_scalars(
+            &self.neighbourhood.list,
+            &state.positions,
+            |_, j, r2| masses[j] * kernel.value_r2(r2),
+            &mut state.density,
+        );
+        let w0 = kernel.value(0.0);
+        for (rho, m) in state.density.iter_mut().zip(masses) {
+            *rho += m * w0;
+        }
+        Ok(())
+    }
+
+    /// Sets the initial specific energy (from the engine's [`InitialEnergy`]) and checks the
+    /// time step against the stability limits. Called by the first
+    /// [`compute_rates`](Dynamics::compute_rates) if not called before; call it yourself on
+    /// the real state before stepping with RK4 (whose first evaluation is on a copy).
+    pub fn prepare(&mut self, state: &mut ParticleState<D>) -> Result<()> {
+        if self.prepared {
+            return Ok(());
+        }
+        self.compute_density(state)?;
+        state.specific_energy.resize(state.len(), 0.0);
+        match self.initial {
+            InitialEnergy::SpecificEnergy(e) => state.specific_energy.fill(e),
+            InitialEnergy::Temperature(t) => {
+                for (e, &rho) in state.specific_energy.iter_mut().zip(&state.density) {
+                    *e = self.eos.specific_energy_at(rho, t);
+                }
+            }
+            InitialEnergy::AsGiven => {}
+        }
+        if let Some(dt) = self.dt {
+            for limit in self.time_step_limits(state) {
+                if dt > limit.value {
+                    return Err(CoreError::invalid(
+                        "dt",
+                        format!(
+                            "at most the {} stability limit {} = {:.6} for the initial state; got {dt}",
+                            limit.name, limit.formula, limit.value
+                        ),
+                    ));
+                }
+            }
+        }
+        self.prepared = true;
+        Ok(())
+    }
+
+    /// The explicit stability limits for `state` (whose density is current): sound
+    /// `0.25 h/c_max`, viscous `0.125 rho_min h^2/(eta + eta_V)`, conductive
+    /// `0.1 rho_min c_v h^2/kappa` (physics.md 1.6), each only when its term is on.
+    pub fn time_step_limits(&self, state: &ParticleState<D>) -> Vec<TimeStepLimit> {
+        let h = self.kernel.support();
+        let rho_min = state.density.iter().copied().fold(f64::INFINITY, f64::min);
+        let c2_max = state
+            .density
+            .iter()
+            .zip(&state.specific_energy)
+            .map(|(&rho, &e)| self.eos.sound_speed_squared(rho, e))
+            .fold(0.0f64, f64::max);
+        let mut limits = Vec::new();
+        if c2_max > 0.0 {
+            limits.push(TimeStepLimit { name: "sound", formula: "0.25 h/c_max", value: 0.25 * h / c2_max.sqrt() });
+        }
+        if let Some(v) = self.physics.viscosity
+            && v.shear + v.bulk > 0.0
+        {
+            limits.push(TimeStepLimit {
+                name: "viscous",
+                formula: "0.125 rho_min h^2/(eta + eta_V)",
+                value: 0.125 * rho_min * h * h / (v.shear + v.bulk),
+            });
+        }
+        if let Some(k) = self.physics.conductivity
+            && k > 0.0
+        {
+            limits.push(TimeStepLimit {
+                name: "conductive",
+                formula: "0.1 rho_min c_v h^2/kappa",
+                value: 0.1 * rho_min * self.eos.heat_capacity() * h * h / k,
+            });
+        }
+        limits
+    }
+
+    fn thermodynamics(&mut self, state: &ParticleState<D>) -> Result<()> {
+        let n = state.len();
+        self.pressure_over_rho2.resize(n, 0.0);
+        self.temperature.resize(n, 0.0);
+        self.volume.resize(n, 0.0);
+        for i in 0..n {
+            let rho = state.density[i];
+            let e = state.specific_energy[i];
+            let checked = self.eos.check_state(rho, e);
+            let p = self.eos.pressure(rho, e) / (rho * rho);
+            if checked.is_err() || !p.is_finite() {
+                let why = match checked {
+                    Err(err) => err.to_string(),
+                    Ok(()) => format!("P/rho^2 = {p}"),
+                };
+                return Err(CoreError::Unstable {
+                    step: state.step,
+                    time: state.time,
+                    reason: format!(
+                        "particle {i}: density {rho}, specific energy {e} is outside the range of {} ({why}); reduce dt",
+                        self.eos.describe()
+                    ),
+                });
+            }
+            self.pressure_over_rho2[i] = p;
+            self.temperature[i] = self.eos.temperature(rho, e);
+            self.volume[i] = state.masses[i] / rho;
+        }
+        Ok(())
+    }
+
+    fn viscous_stress(&mut self, state: &ParticleState<D>, viscosity: Viscosity) {
+        let n = state.len();
+        self.velocity_gradient.resize(n, Matrix::<D>::zeros());
+        self.stress_over_rho2.resize(n, Matrix::<D>::zeros());
+        let (v, vol, kernel) = (&state.velocities, &self.volume, &self.kernel);
+        sum_pair_terms(
+            &self.neighbourhood.list,
+            &state.positions,
+            |i, j, d, r2| {
+                let g = *d * kernel.derivative_over_r_r2(r2);
+                ((v[j] - v[i]) * vol[j]) * g.transpose()
+            },
+            &mut self.velocity_gradient,
+        );
+        let traceless = 2.0 / D as f64;
+        for ((s, l), &rho) in self.stress_over_rho2.iter_mut().zip(&self.velocity_gradient).zip(&state.density) {
+            let div = l.trace();
+            let tau = (l + l.transpose() - Matrix::<D>::identity() * (traceless * div)) * viscosity.shear
+                + Matrix::<D>::identity() * (viscosity.bulk * div);
+            *s = tau / (rho * rho);
+        }
+    }
+
+    fn heat_flux(&mut self, state: &ParticleState<D>, kappa: f64) {
+        let n = state.len();
+        self.temperature_gradient.resize(n, Vector::<D>::zeros());
+        self.flux_over_rho2.resize(n, Vector::<D>::zeros());
+        let (t, vol, kernel) = (&self.temperature, &self.volume, &self.kernel);
+        sum_pair_terms(
+            &self.neighbourhood.list,
+            &state.positions,
+            |i, j, d, r2| *d * ((vol[j] * (t[j] - t[i])) * kernel.derivative_over_r_r2(r2)),
+            &mut self.temperature_gradient,
+        );
+        for ((q, grad), &rho) in self.flux_over_rho2.iter_mut().zip(&self.temperature_gradient).zip(&state.density) {
+            *q = *grad * (-kappa / (rho * rho));
+        }
+    }
+
+    /// The main pair loop, monomorphised per combination of terms.
+    fn pair_terms<const VISCOUS: bool, const HEAT: bool>(&mut self, state: &ParticleState<D>) {
+        let (m, v, kernel) = (&state.masses, &state.velocities, &self.kernel);
+        let (p, s, q) = (&self.pressure_over_rho2, &self.stress_over_rho2, &self.flux_over_rho2);
+        sum_pair_terms(
+            &self.neighbourhood.list,
+            &state.positions,
+            |i, j, d, r2| {
+                let g = *d * kernel.derivative_over_r_r2(r2);
+                let mj = m[j];
+                let pp = p[i] + p[j];
+                let dv = v[i] - v[j];
+                let mut acceleration = g * (-(mj * pp));
+                let mut energy_rate = 0.5 * (mj * pp) * dv.dot(&g);
+                if VISCOUS {
+                    let sg = (s[i] + s[j]) * g;
+                    acceleration += sg * mj;
+                    energy_rate -= 0.5 * mj * dv.dot(&sg);
+                }
+                if HEAT {
+                    energy_rate -= mj * (q[i] + q[j]).dot(&g);
+                }
+                Terms { acceleration, energy_rate, virial: 0.5 * d.dot(&acceleration) }
+            },
+            &mut self.terms,
+        );
+    }
+}
+
+impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for ContinuumEngine<D, E, K> {
+    fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()> {
+        if !self.prepared {
+            self.prepare(state)?;
+        } else {
+            self.compute_density(state)?;
+        }
+        let n = state.len();
+        self.thermodynamics(state)?;
+        let viscosity = self.physics.viscosity;
+        let conductivity = self.physics.conductivity;
+        if let Some(visc) = viscosity {
+            self.viscous_stress(state, visc);
+        }
+        if let Some(kappa) = conductivity {
+            self.heat_flux(state, kappa);
+        }
+        self.terms.resize(n, Terms::zero());
+        match (viscosity.is_some(), conductivity.is_some()) {
+            (false, false) => self.pair_terms::<false, false>(state),
+            (true, false) => self.pair_terms::<true, false>(state),
+            (false, true) => self.pair_terms::<false, true>(state),
+            (true, true) => self.pair_terms::<true, true>(state),
+        }
+        rates.accelerations.resize(n, Vector::<D>::zeros());
+        rates.energy_rates.resize(n, 0.0);
+        for ((a, r), t) in rates.accelerations.iter_mut().zip(rates.energy_rates.iter_mut()).zip(&self.terms) {
+            *a = t.acceleration;
+            *r = t.energy_rate;
+        }
+        if let Some(g) = self.physics.gravity {
+            for a in rates.accelerations.iter_mut() {
+                *a += g;
+            }
+        }
+        if let Some(tau) = self.physics.damping_time {
+            let rate = 1.0 / tau;
+            for (a, v) in rates.accelerations.iter_mut().zip(&state.velocities) {
+                *a -= *v * rate;
+            }
+        }
+        Ok(())
+    }
+
+    fn observe(&mut self, state: &mut ParticleState<D>) -> Result<Evaluation> {
+        let internal: Vec<f64> = state.specific_energy.iter().zip(&state.masses).map(|(e, m)| m * e).collect();
+        let mut potential = ordered_sum(&internal);
+        if let Some(g) = self.physics.gravity {
+            let gravitational: Vec<f64> =
+                state.positions.iter().zip(&state.masses).map(|(x, m)| -m * g.dot(x)).collect();
+            potential += ordered_sum(&gravitational);
+        }
+        let virial: Vec<f64> = self.terms.iter().zip(&state.masses).map(|(t, m)| t.virial * m).collect();
+        Ok(Evaluation { potential_energy: potential, virial: ordered_sum(&virial) })
+    }
+
+    fn evolves_specific_energy(&self) -> bool {
+        true
+    }
+
+    fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {
+        self.neighbourhood.end_of_step(state)
+    }
+
+    fn neighbour_builds(&self) -> u64 {
+        self.neighbourhood.list.builds()
+    }
+
+    fn neighbour_entries(&self) -> usize {
+        self.neighbourhood.list.len()
+    }
+}

@@ -1,0 +1,270 @@
+//! The `model` object of a non-barotropic SPAM scene (`"kind": "continuum"`).
+//!
+//! ```json
+//! {"kind": "continuum", "h": 3,
+//!  "eos": {"kind": "ideal-gas", "gamma": 2},
+//!  "viscosity": {"shear": 0.1, "bulk": 0},
+//!  "conduction": {"kappa": 0.1},
+//!  "gravity": [0, -0.01],
+//!  "damping": null,
+//!  "initial_temperature": 1.0}
+//! ```
+//!
+//! - `eos`: `{"kind": "ideal-gas", "gamma": g}` (`P = (g-1) rho e`, `T = (g-1) e`), or
+//!   `{"kind": "barotropic", "eos": {<a barotropic model.eos>}, "c_v": 1}` (`P = P(rho)`,
+//!   `e = e(rho) + c_v T`: a barotropic fluid that carries heat).
+//! - `viscosity`, `conduction`, `gravity`, `damping` (`{"time": tau}`): each term is on only
+//!   when present (and not `null`). Gravity must be zero along periodic axes.
+//! - `initial_temperature` or `initial_specific_energy` (at most one): how `e` starts; with
+//!   neither, `e` comes from the `initial_state` file's `specific_energy` column (a lattice
+//!   scene must give one).
+//!
+//! The scene's `dt` is checked against the sound, viscous and conductive stability limits
+//! at the initial state; a larger `dt` is refused with an error naming the limit.
+
+use crate::continuum::{
+    AnyThermalEos, CaloricBarotrope, ContinuumEngine, ContinuumPhysics, IdealGas, InitialEnergy, Viscosity,
+};
+use crate::model::{EosSpec, model_kernel};
+use isomorph_core::kernel::Lucy;
+use isomorph_core::neighbourhood::Neighbourhood;
+use isomorph_core::vector::from_slice;
+use isomorph_core::{CoreError, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The thermal equation of state a continuum model names (`model.eos`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ThermalEosSpec {
+    /// `P = (gamma - 1) rho e`.
+    IdealGas {
+        /// Ratio of specific heats (2 for the 2D monatomic gas).
+        gamma: f64,
+    },
+    /// `P = P(rho)` with `e = e(rho) + c_v T`.
+    Barotropic {
+        /// The mechanical (barotropic) equation of state.
+        eos: EosSpec,
+        /// Specific heat.
+        c_v: f64,
+    },
+}
+
+impl ThermalEosSpec {
+    /// The equation of state, validated (files relative to `base_dir`).
+    pub fn build(&self, base_dir: &Path) -> Result<AnyThermalEos> {
+        use crate::continuum::ThermalEos;
+        let eos = match self {
+            ThermalEosSpec::IdealGas { gamma } => AnyThermalEos::IdealGas(IdealGas { gamma: *gamma }),
+            ThermalEosSpec::Barotropic { eos, c_v } => {
+                AnyThermalEos::Caloric(CaloricBarotrope { eos: eos.build(base_dir)?, c_v: *c_v })
+            }
+        };
+        eos.validate()?;
+        Ok(eos)
+    }
+}
+
+/// `model.viscosity`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViscositySpec {
+    /// Shear viscosity `eta >= 0`.
+    pub shear: f64,
+    /// Bulk viscosity `eta_V >= 0` (default 0).
+    #[serde(default)]
+    pub bulk: f64,
+}
+
+/// `model.conduction`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConductionSpec {
+    /// Heat conductivity `kappa >= 0`.
+    pub kappa: f64,
+}
+
+/// `model.damping`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingSpec {
+    /// The drag is `-v/time`.
+    pub time: f64,
+}
+
+/// A continuum SPAM model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContinuumModel {
+    /// Smoothing length (Lucy kernel support).
+    pub h: f64,
+    /// The thermal equation of state.
+    pub eos: ThermalEosSpec,
+    /// Newtonian viscosity, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub viscosity: Option<ViscositySpec>,
+    /// Heat conduction, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub conduction: Option<ConductionSpec>,
+    /// A constant gravitational acceleration, one component per axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<Vec<f64>>,
+    /// A drag, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<DampingSpec>,
+    /// Initial temperature of every particle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_temperature: Option<f64>,
+    /// Initial specific energy of every particle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_specific_energy: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+enum Tagged {
+    Continuum(ContinuumModel),
+}
+
+/// Whether a scene's `model` value is a continuum model.
+pub fn is_continuum(value: &serde_json::Value) -> bool {
+    value.get("kind").and_then(|k| k.as_str()) == Some("continuum")
+}
+
+impl ContinuumModel {
+    /// Parses a scene's `model` value (`"kind": "continuum"`).
+    pub fn from_value(value: &serde_json::Value) -> Result<Self> {
+        let Tagged::Continuum(model) = serde_json::from_value(value.clone())
+            .map_err(|e| CoreError::invalid("model", format!("a continuum SPAM model ({e})")))?;
+        Ok(model)
+    }
+
+    /// The model as JSON (with `"kind": "continuum"`).
+    pub fn to_value(&self) -> serde_json::Value {
+        let mut value = serde_json::to_value(self).unwrap_or(serde_json::Value::Null);
+        if let Some(obj) = value.as_object_mut() {
+            obj.insert("kind".into(), "continuum".into());
+        }
+        value
+    }
+
+    /// The physics it switches on, in `D` dimensions.
+    pub fn physics<const D: usize>(&self) -> Result<ContinuumPhysics<D>> {
+        let gravity = match &self.gravity {
+            None => None,
+            Some(g) if g.len() != D => {
+                return Err(CoreError::invalid("model.gravity", format!("{D} components (one per axis), got {}", g.len())));
+            }
+            Some(g) => Some(from_slice::<D>(g)),
+        };
+        let physics = ContinuumPhysics {
+            viscosity: self.viscosity.map(|v| Viscosity { shear: v.shear, bulk: v.bulk }),
+            conductivity: self.conduction.map(|c| c.kappa),
+            gravity,
+            damping_time: self.damping.map(|d| d.time),
+        };
+        physics.validate()?;
+        Ok(physics)
+    }
+
+    /// How the specific energy starts; `from_lattice` says the state has no energies of its own.
+    pub fn initial_energy(&self, from_lattice: bool) -> Result<InitialEnergy> {
+        match (self.initial_temperature, self.initial_specific_energy) {
+            (Some(_), Some(_)) => Err(CoreError::invalid(
+                "model.initial_temperature",
+                "either `initial_temperature` or `initial_specific_energy`, not both",
+            )),
+            (Some(t), None) => Ok(InitialEnergy::Temperature(t)),
+            (None, Some(e)) => Ok(InitialEnergy::SpecificEnergy(e)),
+            (None, None) if from_lattice => Err(CoreError::invalid(
+                "model.initial_temperature",
+                "an `initial_temperature` or `initial_specific_energy` for a scene that starts from a lattice",
+            )),
+            (None, None) => Ok(InitialEnergy::AsGiven),
+        }
+    }
+
+    /// Builds the engine in `neighbourhood` (cutoff at least `h`); `dt`, when given, is
+    /// checked against the stability limits at the initial state.
+    pub fn build<const D: usize>(
+        &self,
+        neighbourhood: Neighbourhood<D>,
+        base_dir: &Path,
+        dt: Option<f64>,
+        from_lattice: bool,
+    ) -> Result<ContinuumEngine<D, AnyThermalEos, Lucy>> {
+        let kernel = model_kernel(D, self.h)?;
+        let eos = self.eos.build(base_dir)?;
+        let engine =
+            ContinuumEngine::new(eos, kernel, neighbourhood, self.physics::<D>()?, self.initial_energy(from_lattice)?)?;
+        Ok(match dt {
+            Some(dt) => engine.with_time_step_check(dt),
+            None => engine,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn parses_the_documented_example_and_round_trips() -> Result<()> {
+        let value = json!({"kind": "continuum", "h": 3, "eos": {"kind": "ideal-gas", "gamma": 2},
+            "viscosity": {"shear": 0.1, "bulk": 0}, "conduction": {"kappa": 0.1},
+            "gravity": [0, -0.01], "damping": null, "initial_temperature": 1.0});
+        assert!(is_continuum(&value));
+        let model = ContinuumModel::from_value(&value)?;
+        assert_eq!(model.eos, ThermalEosSpec::IdealGas { gamma: 2.0 });
+        assert_eq!(model.damping, None);
+        assert_eq!(ContinuumModel::from_value(&model.to_value())?, model);
+        let physics = model.physics::<2>()?;
+        assert_eq!(physics.conductivity, Some(0.1));
+        assert!(model.physics::<3>().is_err(), "gravity has 2 components");
+        Ok(())
+    }
+
+    fn error_of(value: serde_json::Value) -> String {
+        match ContinuumModel::from_value(&value).and_then(|m| {
+            m.physics::<2>()?;
+            m.eos.build(Path::new("."))?;
+            m.initial_energy(true)
+        }) {
+            Ok(_) => String::new(),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn bad_input_is_a_clear_error() {
+        let base = |extra: serde_json::Value| {
+            let mut v = json!({"kind": "continuum", "h": 3, "eos": {"kind": "ideal-gas", "gamma": 2}, "initial_temperature": 1});
+            if let (Some(o), Some(e)) = (v.as_object_mut(), extra.as_object()) {
+                for (k, x) in e {
+                    o.insert(k.clone(), x.clone());
+                }
+            }
+            v
+        };
+        let cases = [
+            (base(json!({"viscosity": {"shear": -1}})), "model.viscosity.shear"),
+            (base(json!({"viscosity": {"shear": 1, "bulk": -0.5}})), "model.viscosity.bulk"),
+            (base(json!({"conduction": {"kappa": -0.1}})), "model.conduction.kappa"),
+            (base(json!({"damping": {"time": 0}})), "model.damping"),
+            (base(json!({"gravity": [0]})), "model.gravity"),
+            (base(json!({"eos": {"kind": "ideal-gas", "gamma": 1}})), "model.eos.gamma"),
+            (base(json!({"eos": {"kind": "barotropic", "eos": {"kind": "lucy"}, "c_v": 0}})), "model.eos.c_v"),
+            (base(json!({"initial_specific_energy": 1})), "not both"),
+            (base(json!({"viscosity": {"shear": 1, "typo": 1}})), "unknown field"),
+            (base(json!({"extra": 1})), "unknown field"),
+        ];
+        for (value, needle) in cases {
+            let msg = error_of(value.clone());
+            assert!(msg.contains(needle), "{value}: {msg:?} should mention {needle}");
+        }
+        let none = json!({"kind": "continuum", "h": 3, "eos": {"kind": "ideal-gas", "gamma": 2}});
+        assert!(error_of(none).contains("initial_temperature"));
+    }
+}

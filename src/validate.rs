@@ -1,0 +1,368 @@
+//! `isomorph validate`: built-in verification problems with analytic answers.
+//!
+//! Each problem is a small periodic 2D strip of a lattice at number density 1 (Lucy kernel,
+//! h = 3), one wavelength of `L` lattice cells long (the *resolution*) and 8 cells wide,
+//! built from scene JSON through the engine registry, so the scene path is what is tested.
+//! The initial perturbation is one Fourier mode of the lattice, so the discrete dynamics
+//! keeps it a single mode; its amplitude is measured by projection on the mode. RK4.
+//!
+//! | problem | lattice | measured | expected |
+//! |---|---|---|---|
+//! | `sound-ideal-gas` | triangular | speed of a standing wave, ideal gas `gamma = 2`, `e = 1` (continuum engine: the energy equation makes it adiabatic) | `sqrt(gamma P/rho)` |
+//! | `sound-barotropic` | square | speed of a standing wave, barotropic SPAM engine, `P = rho^3 - rho^2` | `sqrt(dP/drho)` at the mean density |
+//! | `shear-wave` | square | decay rate of `v_x = A sin(k y)`, `eta = 1` | `nu k^2`, `nu = eta/rho` |
+//! | `heat-conduction` | square | decay rate of `T = 1 + A sin(k x)` at rest, `kappa = c_v = 1` | `kappa k^2/(rho c_v)` |
+//!
+//! The smooth-particle gradient of a mode is its continuum gradient times the kernel's
+//! Fourier transform `W(k) ~ 1 - (kh)^2 <x^2>/4` (`<x^2> = 10/56` for Lucy in 2D), once for
+//! a wave speed, twice for a diffusive rate; so errors fall as `(h/L)^2`.
+//!
+//! **Lattice choice** (an error that does not fall with `L`): the lattice sums that
+//! replace the continuum integrals differ from them at fixed h/spacing. With h = 3,
+//! `-sum_j w'(r_j) x_j^2 / r_j` (continuum 1) is 1.0008 on the square lattice but 0.9836 on
+//! the triangular one, which scales gradients by it (a diffusive rate by its square: -3.3%);
+//! and with a background pressure `P > 0` the square lattice's
+//! `sum_j (d^2 w/dx^2)(r_j) x_j^2` (continuum 2) is 1.70, against 2.0098 on the triangular
+//! lattice, which softens a sound wave by ~8% and gives the lattice a shear stiffness
+//! proportional to `P` (a shear wave in the ideal gas at `P = 1` then decays non-exponentially).
+//! So the problems with `P ~ 0` (the cubic fluid at density ~1, and the heat-carrying cubic
+//! fluid for shear and conduction) run on the square lattice, the ideal-gas sound wave on the
+//! triangular one.
+
+use crate::engines::build_engine;
+use isomorph_core::integrator::Integrator;
+use isomorph_core::scene::{EngineKind, Scene};
+use isomorph_core::state::ParticleState;
+use isomorph_core::{CoreError, Result};
+use serde::Serialize;
+use serde_json::json;
+use std::f64::consts::PI;
+
+/// One problem's outcome.
+#[derive(Clone, Debug, Serialize)]
+pub struct Validation {
+    /// The problem's name.
+    pub name: String,
+    /// What was measured against what.
+    pub description: String,
+    /// The measured value.
+    pub measured: f64,
+    /// The analytic value.
+    pub expected: f64,
+    /// `|measured - expected| / |expected|`.
+    pub relative_error: f64,
+    /// The largest relative error that passes.
+    pub tolerance: f64,
+    /// Whether `relative_error <= tolerance`.
+    pub passed: bool,
+    /// Wavelength in particle spacings.
+    pub resolution: usize,
+    /// Particles.
+    pub n_particles: usize,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
+/// A built-in problem.
+#[derive(Clone, Copy, Debug)]
+pub struct Problem {
+    /// Its name.
+    pub name: &'static str,
+    /// One line about it.
+    pub description: &'static str,
+    /// The relative error it must stay within.
+    pub tolerance: f64,
+    /// The resolution it runs at by default (wavelength in spacings).
+    pub default_resolution: usize,
+    run: fn(usize) -> Result<(f64, f64, usize)>,
+}
+
+/// Every built-in problem.
+pub const PROBLEMS: &[Problem] = &[
+    Problem {
+        name: "sound-ideal-gas",
+        description: "sound speed of a small standing wave in the 2D ideal gas (gamma = 2, e = 1), continuum engine, against sqrt(gamma P/rho)",
+        tolerance: 0.02,
+        default_resolution: 48,
+        run: sound_ideal_gas,
+    },
+    Problem {
+        name: "sound-barotropic",
+        description: "sound speed of a small standing wave, barotropic SPAM engine with P = rho^3 - rho^2, against sqrt(dP/drho) at the mean density",
+        tolerance: 0.02,
+        default_resolution: 48,
+        run: sound_barotropic,
+    },
+    Problem {
+        name: "shear-wave",
+        description: "decay rate of a sinusoidal shear wave v_x = A sin(k y), eta = 1 (heat-carrying P = rho^3 - rho^2 fluid), against nu k^2",
+        tolerance: 0.05,
+        default_resolution: 48,
+        run: shear_wave,
+    },
+    Problem {
+        name: "heat-conduction",
+        description: "decay rate of a sinusoidal temperature profile at rest, kappa = 1, c_v = 1, against kappa k^2/(rho c_v)",
+        tolerance: 0.05,
+        default_resolution: 48,
+        run: heat_conduction,
+    },
+];
+
+/// The problem called `name`.
+pub fn problem(name: &str) -> Result<&'static Problem> {
+    PROBLEMS.iter().find(|p| p.name == name).ok_or_else(|| {
+        let names: Vec<&str> = PROBLEMS.iter().map(|p| p.name).collect();
+        CoreError::invalid("validate", format!("one of all, {}; got {name:?}", names.join(", ")))
+    })
+}
+
+/// Runs `problem` at `resolution` (its default if `None`).
+pub fn run_problem(problem: &Problem, resolution: Option<usize>) -> Result<Validation> {
+    let resolution = resolution.unwrap_or(problem.default_resolution);
+    if resolution < 8 {
+        return Err(CoreError::invalid("--resolution", format!("a wavelength of at least 8 spacings, got {resolution}")));
+    }
+    let start = std::time::Instant::now();
+    let (measured, expected, n_particles) = (problem.run)(resolution)?;
+    let relative_error = ((measured - expected) / expected).abs();
+    Ok(Validation {
+        name: problem.name.into(),
+        description: problem.description.into(),
+        measured,
+        expected,
+        relative_error,
+        tolerance: problem.tolerance,
+        passed: relative_error <= problem.tolerance,
+        resolution,
+        n_particles,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+impl Validation {
+    /// One line of text.
+    pub fn to_text(&self) -> String {
+        format!(
+            "{:<17} measured {:.6}  expected {:.6}  relative_error {:.2e}  (tolerance {:.0}%, L = {}, {} particles, {:.1} s)  {}",
+            self.name,
+            self.measured,
+            self.expected,
+            self.relative_error,
+            100.0 * self.tolerance,
+            self.resolution,
+            self.n_particles,
+            self.seconds,
+            if self.passed { "PASS" } else { "FAIL" }
+        )
+    }
+}
+
+const WIDTH: usize = 8;
+
+/// A periodic strip of a `square` or `triangular` lattice at number density 1, `cells` per axis, with `model`, run by RK4.
+fn strip_scene(name: &str, lattice: &str, cells: [usize; 2], model: serde_json::Value, dt: f64) -> Result<Scene> {
+    Scene::from_value(
+        json!({
+            "name": name,
+            "dimension": 2,
+            "lattice": {"kind": lattice, "cells": cells, "number_density": 1.0},
+            "boundaries": ["periodic", "periodic"],
+            "mass": 1.0,
+            "engine": "spam",
+            "model": model,
+            "integrator": "rk4",
+            "dt": dt,
+            "steps": 0,
+            "output": {"formats": []}
+        }),
+        &format!("validation problem {name}"),
+    )
+}
+
+/// A running problem: the state, its engine and integrator, and the mode's wave number.
+struct Setup {
+    scene: Scene,
+    state: ParticleState<2>,
+    engine: crate::engines::Engine<2>,
+    integrator: Integrator<2>,
+    k: f64,
+    /// `sin(k s_i)` of each particle's initial coordinate along the wave vector.
+    mode: Vec<f64>,
+    mean_density: f64,
+}
+
+impl Setup {
+    fn new(name: &str, lattice: &str, along_x: bool, resolution: usize, model: serde_json::Value, dt: f64) -> Result<Self> {
+        let cells = if along_x { [resolution, WIDTH] } else { [WIDTH, resolution] };
+        let scene = strip_scene(name, lattice, cells, model, dt)?;
+        let (mut state, bx) = scene.initial_state::<2>()?;
+        let mut engine = build_engine::<2>(&scene, EngineKind::Spam, &bx)?;
+        let mut integrator = Integrator::<2>::new(scene.integrator);
+        // Evaluate once: densities, and the model's initial specific energy.
+        integrator.evaluate(engine.dynamics.as_mut(), &mut state)?;
+        let axis = if along_x { 0 } else { 1 };
+        let k = 2.0 * PI / bx.lengths()[axis];
+        let mode = state.positions.iter().map(|x| (k * x[axis]).sin()).collect();
+        let mean_density = state.density.iter().sum::<f64>() / state.len() as f64;
+        Ok(Self { scene, state, engine, integrator, k, mode, mean_density })
+    }
+
+    /// `sum f_i sin(k s_i) / sum sin^2(k s_i)`.
+    fn project(&self, f: impl Fn(usize) -> f64) -> f64 {
+        let (mut num, mut den) = (0.0, 0.0);
+        for (i, s) in self.mode.iter().enumerate() {
+            num += f(i) * s;
+            den += s * s;
+        }
+        num / den
+    }
+
+    fn step(&mut self) -> Result<()> {
+        self.integrator.step(self.engine.dynamics.as_mut(), &mut self.state, self.scene.dt)
+    }
+}
+
+/// The wave speed of a standing wave `v = A sin(k x) cos(w t)` started from rest density:
+/// zero crossings of the projected velocity at `t_n = (n + 1/2) pi/w`, fitted over two periods.
+fn standing_wave_speed(setup: &mut Setup, expected_speed: f64, amplitude: f64) -> Result<f64> {
+    for (v, s) in setup.state.velocities.iter_mut().zip(&setup.mode) {
+        v[0] = amplitude * s;
+    }
+    setup.integrator.reset();
+    let period = 2.0 * PI / (setup.k * expected_speed);
+    let steps = (2.1 * period / setup.scene.dt).ceil() as usize;
+    let mut crossings = Vec::new();
+    let mut previous = setup.project(|i| setup.state.velocities[i][0]);
+    for _ in 0..steps {
+        let t0 = setup.state.time;
+        setup.step()?;
+        let a = setup.project(|i| setup.state.velocities[i][0]);
+        if a.signum() != previous.signum() {
+            // Linear interpolation of the crossing within the step.
+            crossings.push(t0 + setup.scene.dt * previous / (previous - a));
+        }
+        previous = a;
+    }
+    if crossings.len() < 2 {
+        return Err(CoreError::invalid("validation", format!("at least two zero crossings of the wave, saw {}", crossings.len())));
+    }
+    // Least-squares slope of t_n against n is pi/w.
+    let n = crossings.len() as f64;
+    let mean_n = (n - 1.0) / 2.0;
+    let mean_t = crossings.iter().sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (k, t) in crossings.iter().enumerate() {
+        let dx = k as f64 - mean_n;
+        sxy += dx * (t - mean_t);
+        sxx += dx * dx;
+    }
+    let omega = PI / (sxy / sxx);
+    Ok(omega / setup.k)
+}
+
+/// The decay rate of a mode amplitude sampled each step over one expected e-folding time:
+/// minus the least-squares slope of `ln a(t)`.
+fn decay_rate(setup: &mut Setup, expected_rate: f64, amplitude: impl Fn(&Setup) -> f64) -> Result<f64> {
+    let steps = (1.0 / (expected_rate * setup.scene.dt)).ceil() as usize;
+    let mut samples = vec![(setup.state.time, amplitude(setup))];
+    for _ in 0..steps {
+        setup.step()?;
+        samples.push((setup.state.time, amplitude(setup)));
+    }
+    if samples.iter().any(|(_, a)| !(a.is_finite() && *a > 0.0)) {
+        return Err(CoreError::invalid("validation", "a mode amplitude that stays positive while it decays"));
+    }
+    let n = samples.len() as f64;
+    let mean_t = samples.iter().map(|s| s.0).sum::<f64>() / n;
+    let mean_l = samples.iter().map(|s| s.1.ln()).sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (t, a) in &samples {
+        sxy += (t - mean_t) * (a.ln() - mean_l);
+        sxx += (t - mean_t) * (t - mean_t);
+    }
+    Ok(-sxy / sxx)
+}
+
+fn sound_ideal_gas(resolution: usize) -> Result<(f64, f64, usize)> {
+    let (gamma, e0) = (2.0, 1.0);
+    let model = json!({"kind": "continuum", "h": 3.0, "eos": {"kind": "ideal-gas", "gamma": gamma}, "initial_specific_energy": e0});
+    let mut setup = Setup::new("sound-ideal-gas", "triangular", true, resolution, model, 0.1)?;
+    let rho = setup.mean_density;
+    let pressure = (gamma - 1.0) * rho * e0;
+    let expected = (gamma * pressure / rho).sqrt();
+    let measured = standing_wave_speed(&mut setup, expected, 1e-4 * expected)?;
+    Ok((measured, expected, setup.state.len()))
+}
+
+fn sound_barotropic(resolution: usize) -> Result<(f64, f64, usize)> {
+    let rho0 = 1.0;
+    let model = json!({"kind": "barotropic", "h": 3.0, "eos": {"kind": "cubic", "rho0": rho0}});
+    let mut setup = Setup::new("sound-barotropic", "square", true, resolution, model, 0.1)?;
+    let rho = setup.mean_density;
+    // P = rho^3 - rho0 rho^2, dP/drho = 3 rho^2 - 2 rho0 rho.
+    let expected = (3.0 * rho * rho - 2.0 * rho0 * rho).sqrt();
+    let measured = standing_wave_speed(&mut setup, expected, 1e-4 * expected)?;
+    Ok((measured, expected, setup.state.len()))
+}
+
+fn shear_wave(resolution: usize) -> Result<(f64, f64, usize)> {
+    let eta = 1.0;
+    let model = json!({"kind": "continuum", "h": 3.0,
+        "eos": {"kind": "barotropic", "eos": {"kind": "cubic", "rho0": 1.0}, "c_v": 1.0},
+        "viscosity": {"shear": eta, "bulk": 0.0}, "initial_temperature": 1.0});
+    let mut setup = Setup::new("shear-wave", "square", false, resolution, model, 0.2)?;
+    let amplitude = 1e-3;
+    for (v, s) in setup.state.velocities.iter_mut().zip(&setup.mode) {
+        v[0] = amplitude * s;
+    }
+    setup.integrator.reset();
+    let expected = eta / setup.mean_density * setup.k * setup.k;
+    let measured = decay_rate(&mut setup, expected, |s| s.project(|i| s.state.velocities[i][0]))?;
+    Ok((measured, expected, setup.state.len()))
+}
+
+fn heat_conduction(resolution: usize) -> Result<(f64, f64, usize)> {
+    let (kappa, c_v) = (1.0, 1.0);
+    let model = json!({"kind": "continuum", "h": 3.0,
+        "eos": {"kind": "barotropic", "eos": {"kind": "cubic", "rho0": 1.0}, "c_v": c_v},
+        "conduction": {"kappa": kappa}, "initial_temperature": 1.0});
+    let mut setup = Setup::new("heat-conduction", "square", true, resolution, model, 0.25)?;
+    // T = 1 + A sin(k x): the caloric fluid's pressure does not depend on T, so it stays at rest.
+    let amplitude = 0.01;
+    for (e, s) in setup.state.specific_energy.iter_mut().zip(&setup.mode) {
+        *e += c_v * amplitude * s;
+    }
+    setup.integrator.reset();
+    let expected = kappa * setup.k * setup.k / (setup.mean_density * c_v);
+    // The mode of e is the mode of c_v T (the density, hence e_baro, is uniform at rest).
+    let measured = decay_rate(&mut setup, expected, |s| s.project(|i| s.state.specific_energy[i]))?;
+    Ok((measured, expected, setup.state.len()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_found() -> Result<()> {
+        for p in PROBLEMS {
+            assert_eq!(problem(p.name)?.name, p.name);
+        }
+        assert!(problem("nope").is_err());
+        Ok(())
+    }
+}
+
+/// The standing-wave speed of a SPAM `model` on the validation strip at `resolution`, with
+/// `expected_speed` setting the run length and amplitude (for exploring other models).
+pub fn measure_sound_speed(
+    model: serde_json::Value,
+    lattice: &str,
+    resolution: usize,
+    expected_speed: f64,
+    dt: f64,
+) -> Result<f64> {
+    let mut setup = Setup::new("sound", lattice, true, resolution, model, dt)?;
+    standing_wave_speed(&mut setup, expected_speed, 1e-4 * expected_speed)
+}
