@@ -15,6 +15,8 @@ use serde::Serialize;
 pub struct BenchResult {
     /// `md` or `spam`.
     pub engine: String,
+    /// `lucy` or `eam`.
+    pub model: String,
     /// Particles.
     pub n_particles: usize,
     /// Threads in the pool.
@@ -33,17 +35,35 @@ pub struct BenchResult {
 
 /// The benchmark scene for `n` particles: the built-in Lucy scene resized.
 pub fn bench_scene(n: usize, list: &str) -> Result<Scene> {
-    scenes::builtin("lucy")?.with_overrides(&[format!("n={n}"), format!("list=\"{list}\""), "dt=0.01".into()])
+    bench_model_scene("lucy", n, list)
+}
+
+/// The benchmark scene of a built-in model (`lucy` or `eam`) for `n` particles, at the
+/// conditions LAMMPS is timed at (dt = 0.01, skin 0.3).
+pub fn bench_model_scene(model: &str, n: usize, list: &str) -> Result<Scene> {
+    scenes::builtin(model)?.with_overrides(&[format!("n={n}"), format!("list=\"{list}\""), "dt=0.01".into()])
 }
 
 /// Times `steps` steps of `engine` at `n` particles on a pool of `threads` threads.
 pub fn bench_one(engine: EngineKind, n: usize, threads: usize, steps: u64, list: &str) -> Result<BenchResult> {
+    bench_model(engine, "lucy", n, threads, steps, list)
+}
+
+/// Times `steps` steps of `engine` on the built-in `model` scene (`lucy` or `eam`).
+pub fn bench_model(
+    engine: EngineKind,
+    model: &str,
+    n: usize,
+    threads: usize,
+    steps: u64,
+    list: &str,
+) -> Result<BenchResult> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| CoreError::invalid("threads", e.to_string()))?;
     pool.install(|| {
-        let scene = bench_scene(n, list)?;
+        let scene = bench_model_scene(model, n, list)?;
         let (mut state, bx) = scene.initial_state::<2>()?;
         let mut e = build_engine::<2>(&scene, engine, &bx)?;
         let mut integrator = Integrator::<2>::new(scene.integrator);
@@ -64,6 +84,7 @@ pub fn bench_one(engine: EngineKind, n: usize, threads: usize, steps: u64, list:
                 EngineKind::Md => "md".into(),
                 EngineKind::Spam => "spam".into(),
             },
+            model: model.into(),
             n_particles: state.len(),
             threads,
             steps,

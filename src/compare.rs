@@ -14,6 +14,7 @@ use isomorph_core::scene::{EngineKind, Scene};
 use isomorph_core::state::ParticleState;
 use isomorph_core::{CoreError, Result};
 use isomorph_md::twin::{expected_energy_offset, spam_model_for};
+use isomorph_spam::model::{AnySpamModel, EosSpec};
 use serde::Serialize;
 
 /// The comparison's findings; `--json` prints this.
@@ -74,8 +75,29 @@ pub struct CompareReport {
     pub lyapunov_exponent: Option<f64>,
     /// Its standard error.
     pub lyapunov_uncertainty: Option<f64>,
+    /// How the MD twin's energy is normalised, in words.
+    pub normalisation: String,
     /// Wall-clock seconds.
     pub seconds: f64,
+}
+
+/// Says which normalisation of the embedded-atom energy the twins use (physics.md 3.4).
+fn normalisation(model: &AnySpamModel, masses: &[f64]) -> String {
+    match model {
+        AnySpamModel::Lucy { .. } => {
+            "pair potential phi = m_i m_j w(r); E_SPAM - E_MD = sum_i m_i^2 w(0)/2 (the self term)".into()
+        }
+        AnySpamModel::Barotropic(b) => match &b.eos {
+            EosSpec::Cubic { rho0 } => {
+                let products: Vec<String> = distinct(masses).iter().map(|m| format!("{:.6}", m * rho0 * rho0)).collect();
+                format!(
+                    "F_i = m_i e(rho), so Phi = sum_i (m_i/2)(rho_i - rho0)^2; the seed's form sum_i (1/2)(rho_i/rho0 - 1)^2 equals it only when m rho0^2 = 1 (here m rho0^2 = {})",
+                    products.join(", ")
+                )
+            }
+            _ => "F_i = m_i e(rho) with e = integral of P/rho^2 (its constant as the EOS defines it); Phi = sum_i F_i(rho_i)".into(),
+        },
+    }
 }
 
 impl CompareReport {
@@ -88,7 +110,7 @@ impl CompareReport {
             self.n_particles, self.dimension, self.steps, self.dt, self.integrator
         ));
         out.push_str(&format!("  SPAM: {}\n  MD:   {}\n", self.engines[0], self.engines[1]));
-        out.push_str(&format!("  masses: {:?}\n", self.masses));
+        out.push_str(&format!("  masses: {:?}\n  energy normalisation: {}\n", self.masses, self.normalisation));
         out.push_str(&format!(
             "  accelerations at t = 0 differ by {:.2e} of the largest\n",
             self.force_max_relative_difference_t0
@@ -233,6 +255,7 @@ fn compare_d<const D: usize>(
         agreement_time_1e_8: 0.0,
         lyapunov_exponent: None,
         lyapunov_uncertainty: None,
+        normalisation: normalisation(&spam_model, &md_state.masses),
         seconds: 0.0,
     };
     let start = std::time::Instant::now();

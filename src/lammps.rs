@@ -11,7 +11,7 @@
 //!
 //! | model | LAMMPS | potential file |
 //! |---|---|---|
-//! | `lucy` (MD or SPAM) | `pair_style table linear 40000`, one table per pair of atom types | `lucy.table` (`phi = m_i m_j w`, RSQ) |
+//! | `lucy` (MD or SPAM) | `pair_style table linear 100000`, one table per pair of atom types | `lucy.table` (`phi = m_i m_j w`, RSQ) |
 //! | `eam` with an `embedding`, SPAM `barotropic` | `pair_style eam/alloy`, one element per distinct mass | `isomorph.eam.alloy`, written here |
 //! | `eam` with a `setfl` file, SPAM `eos: setfl` | `pair_style eam/alloy`, the file's one element for every type | the file (with the core potential added to `r phi`, if any) |
 //!
@@ -55,10 +55,14 @@ use std::path::{Path, PathBuf};
 /// [`TABLE_INNER`] to the cutoff.
 ///
 /// LAMMPS interpolates tables linearly in r^2 (of `e` and of `f/r`). `w'(r)/r` is smooth in
-/// r^2 except near r = 0 (where it goes as sqrt(r^2), but the force `f = r (f/r)` vanishes
-/// there), so the error is about `(delta r^2)^2/8 |d^2 (f/r)/d(r^2)^2|`: 40 000 points keep
-/// it near 1e-8 of the largest force; the export reports the error measured on the table.
-pub const TABLE_POINTS: usize = 40_000;
+/// r^2 except near r = 0, where it goes as sqrt(r^2): away from there the error is about
+/// `(delta r^2)^2/8 |d^2 (f/r)/d(r^2)^2|`, 2e-9 of the largest force at 100 000 points; near 0
+/// it falls only as 1/N, and Lucy particles do pass through each other (in a 2D fluid at
+/// T = 0.05 pairs come within 0.005 in a hundred steps). 100 000 points keep the force error
+/// below 1e-6 of the largest force down to r = 0.019 (h = 3), at 7 MB per table; 40 000 gave
+/// 1e-8 and 0.05, and visible kicks in the first hundred steps of a LAMMPS comparison. The
+/// export reports both numbers for the table it writes.
+pub const TABLE_POINTS: usize = 100_000;
 
 /// Inner end of the table. Lucy particles can pass through each other (the potential is
 /// finite at r = 0), and LAMMPS aborts on a pair closer than the table's start, so it starts
@@ -123,6 +127,9 @@ pub struct ExportReport {
     pub interpolation_range: BTreeMap<String, [f64; 2]>,
     /// The same quantities in the initial state.
     pub initial_range: BTreeMap<String, [f64; 2]>,
+    /// The Lucy table's limit at close approach (pair tables only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub close_approach: Option<CloseApproach>,
     /// Grid of the setfl file (embedded-atom models).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub setfl_grid: Option<SetflGridReport>,
@@ -365,6 +372,7 @@ fn export_d<const D: usize>(scene: &Scene, out_dir: &Path) -> Result<ExportRepor
         notes.push("open axes become shrink-wrapped (s) LAMMPS boundaries".into());
     }
 
+    let mut close_approach = None;
     let (files, pair, pair_style) = match &potential {
         Potential::Lucy { h } => {
             if types.len() > MAX_TABLE_TYPES {
@@ -377,7 +385,12 @@ fn export_d<const D: usize>(scene: &Scene, out_dir: &Path) -> Result<ExportRepor
             let (hood, r_min) = full_list(scene, &state, &bx, *h)?;
             let table = table_file(&kernel, &types);
             let linear = LinearTable::lucy(&kernel);
-            let (mut errors, range) = table_interpolation_errors(&kernel, &linear, r_min);
+            let (mut errors, range, close) = table_interpolation_errors(&kernel, &linear, r_min);
+            notes.push(format!(
+                "Lucy particles pass through each other; the r^2 table resolves forces to 1e-6 of the largest one only for r >= {:.3} (f/r goes as sqrt(r^2) near 0); closer pairs see up to {:.1e}",
+                close.resolved_from, close.relative_force_error_below
+            ));
+            close_approach = Some(close);
             let (force_t0, energy_t0) =
                 field_errors(&lucy_fields(&hood, &state, &kernel, None), &lucy_fields(&hood, &state, &kernel, Some(&linear)));
             errors.insert("initial_state_force".to_string(), force_t0);
@@ -499,6 +512,7 @@ fn export_d<const D: usize>(scene: &Scene, out_dir: &Path) -> Result<ExportRepor
         interpolation_range: pair.interpolation_range,
         initial_range: pair.initial_range,
         setfl_grid: pair.grid,
+        close_approach,
         notes,
     })
 }
@@ -574,12 +588,14 @@ fn table_file(kernel: &Lucy, types: &[f64]) -> String {
     let _ = writeln!(
         out,
         "# Lucy pair potential phi(r) = m_i m_j w(r), w = C_D (1+3x)(1-x)^3, x = r/h, h = {h}\n\
-         # written by isomorph export-lammps. Style `table linear {TABLE_POINTS}` with RSQ spacing and the same\n\
-         # N in file and command, so LAMMPS uses these points directly (no re-spline) and interpolates\n\
-         # e and f/r linearly in r^2: the error falls as 1/N^2 and is about 1e-8 of the largest force at\n\
-         # N = {TABLE_POINTS} (export-lammps --json reports it). The table starts at r = {TABLE_INNER} because Lucy\n\
-         # particles may come arbitrarily close (phi is finite at r = 0) and LAMMPS aborts on a pair\n\
-         # inside the table's start."
+         # written by isomorph export-lammps. Style `table linear {TABLE_POINTS}`, RSQ spacing, the same N in file and\n\
+         # command: LAMMPS then uses these points as written (no re-spline) and interpolates e and f/r\n\
+         # linearly in r^2. Why this length: the error falls as 1/N^2 where f/r is smooth in r^2 (about\n\
+         # 2e-9 of the largest force at this N), but f/r = 12 C_D/h^2 (1 - r/h)^2 goes as sqrt(r^2) near\n\
+         # r = 0, where a table in r^2 is poor; Lucy particles pass through each other, and this N keeps\n\
+         # the force error below 1e-6 of the largest force down to r of about 0.006 h (isomorph\n\
+         # export-lammps --json states both). The table starts at r = {TABLE_INNER} because LAMMPS aborts\n\
+         # on a pair inside the table's start."
     );
     for (a, &ma) in types.iter().enumerate() {
         for (b, &mb) in types.iter().enumerate().skip(a) {
@@ -648,37 +664,66 @@ impl LinearTable {
     }
 }
 
+/// What a table in r^2 cannot resolve: pairs closer than `resolved_from` (Lucy particles
+/// pass through each other), where the force error exceeds 1e-6 of the largest force.
+#[derive(Clone, Debug, Serialize)]
+pub struct CloseApproach {
+    /// From this distance on, the table's force error is at most 1e-6 of the largest force.
+    pub resolved_from: f64,
+    /// The largest force error below it (over r >= the table's start), relative to the
+    /// largest force.
+    pub relative_force_error_below: f64,
+}
+
 /// The interpolation errors of the Lucy table, energy and force each relative to its largest
 /// magnitude, for r in [r_min/2, h] (`r_min` the initial state's smallest pair distance);
-/// and that range.
-fn table_interpolation_errors(kernel: &Lucy, table: &LinearTable, r_min: f64) -> (BTreeMap<String, f64>, [f64; 2]) {
+/// that range; and what happens closer.
+fn table_interpolation_errors(
+    kernel: &Lucy,
+    table: &LinearTable,
+    r_min: f64,
+) -> (BTreeMap<String, f64>, [f64; 2], CloseApproach) {
     let h = kernel.support();
     let lo = if r_min.is_finite() { (0.5 * r_min).max(TABLE_INNER) } else { TABLE_INNER };
-    let (mut de, mut df, mut se, mut sf) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    // Per interval: largest energy and force errors; then scales over the whole table.
+    let mut intervals = Vec::with_capacity(TABLE_POINTS - 1);
+    let (mut se, mut sf) = (0.0f64, 0.0f64);
     for k in 0..TABLE_POINTS - 1 {
         let (a0, a1) = (table.rsq[k], table.rsq[k + 1]);
-        if a1.sqrt() < lo {
-            continue;
-        }
+        let (mut de, mut df) = (0.0f64, 0.0f64);
         for p in SAMPLES {
             let r = (a0 + p * (a1 - a0)).sqrt();
-            if r < lo || r >= h {
+            if r >= h {
                 continue;
             }
             let (e, f_over_r) = table.eval(r);
-            let f = f_over_r * r;
             let (e0, f0) = (kernel.value(r), -kernel.derivative(r));
             de = de.max((e - e0).abs());
-            df = df.max((f - f0).abs());
+            df = df.max((f_over_r * r - f0).abs());
             se = se.max(e0.abs());
             sf = sf.max(f0.abs());
         }
+        intervals.push((a0.sqrt(), a1.sqrt(), de, df));
     }
-    let errors = BTreeMap::from([
-        ("pair_energy".to_string(), de / se.max(f64::MIN_POSITIVE)),
-        ("pair_force".to_string(), df / sf.max(f64::MIN_POSITIVE)),
-    ]);
-    (errors, [lo, h])
+    let (se, sf) = (se.max(f64::MIN_POSITIVE), sf.max(f64::MIN_POSITIVE));
+    let (mut de, mut df) = (0.0f64, 0.0f64);
+    let mut resolved_from = TABLE_INNER;
+    let mut below = 0.0f64;
+    for &(r0, r1, e, f) in &intervals {
+        if r1 >= lo {
+            de = de.max(e);
+            df = df.max(f);
+        }
+        if f > 1e-6 * sf {
+            resolved_from = r1;
+        }
+        if r0 < lo {
+            below = below.max(f);
+        }
+    }
+    let errors = BTreeMap::from([("pair_energy".to_string(), de / se), ("pair_force".to_string(), df / sf)]);
+    let close = CloseApproach { resolved_from, relative_force_error_below: below / sf };
+    (errors, [lo, h], close)
 }
 
 // ---------------------------------------------------------------------------------------

@@ -12,6 +12,7 @@ pub use isomorph_spam as spam;
 pub mod bench;
 pub mod compare;
 pub mod engines;
+pub mod fields;
 pub mod lammps;
 pub mod lyapunov;
 pub mod plot;

@@ -2,7 +2,7 @@
 
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use isomorph::bench::{BenchResult, bench_one};
+use isomorph::bench::{BenchResult, bench_model};
 use isomorph::compare::{CompareOptions, compare_twins};
 use isomorph::lyapunov::{LyapunovOptions, lyapunov, plot_lyapunov};
 use isomorph::run::run_scene;
@@ -130,6 +130,34 @@ Examples:
         name: String,
     },
     /// Measure atom-steps per second of the engines on the Lucy fluid (2D, density 1, h = 3).
+    /// Smooth-particle fields of one trajectory frame on a mesh: CSV, and a PNG map in 2D.
+    #[command(long_about = "Average one frame of an extended-XYZ trajectory onto a regular mesh with Lucy's weight function (rho_R = sum m w, f_R = sum f m w / rho_R for the velocity components and the specific energy), write DIR/fields_K.csv (node coordinates, then rho, vx, vy, e) and, in 2D, DIR/fields_K_FIELD.png (a map of one field with a colour bar).\n\n\
+Examples:\n  isomorph fields out/trajectory.xyz --frame -1\n  isomorph fields out/trajectory.xyz --frame 3 --grid 64,32 --field e --out maps/")]
+    Fields {
+        /// The trajectory (extended XYZ, as `isomorph run` writes it).
+        trajectory: PathBuf,
+        /// Frame index: 0 is the first, -1 the last.
+        #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
+        frame: i64,
+        /// Nodes per axis, e.g. 64,32 (default: one per unit length).
+        #[arg(long, value_delimiter = ',')]
+        grid: Option<Vec<usize>>,
+        /// Smoothing length of the averages.
+        #[arg(long, default_value_t = 3.0)]
+        h: f64,
+        /// The field to map: rho, vx, vy, e.
+        #[arg(long, default_value = "rho")]
+        field: String,
+        /// Dimension of the trajectory.
+        #[arg(long, default_value_t = 2)]
+        dimension: usize,
+        /// Output folder.
+        #[arg(long, value_name = "DIR", default_value = "out")]
+        out: PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run built-in verification problems against their analytic answers.
     #[command(long_about = "Run built-in verification problems (sound speeds, a shear wave's and a temperature profile's decay) and compare each with its analytic answer: measured, expected, relative_error, passed.\n\n\
 Examples:\n  isomorph validate --list\n  isomorph validate all\n  isomorph validate shear-wave --resolution 96 --json\n\n\
@@ -147,10 +175,19 @@ Exits with an error if any problem fails its tolerance.")]
         #[arg(long)]
         json: bool,
     },
+    #[command(long_about = "Measure atom-steps per second of the MD and SPAM engines on the built-in \
+scenes at the conditions LAMMPS is timed at (2D triangular lattice at number density 1, h = 3, \
+skin 0.3, dt = 0.01, velocity Verlet), after a warm-up, on thread pools of the given sizes.\n\n\
+Models: lucy (MD pair potential / SPAM P = rho^2/2) and eam (MD embedded-atom / SPAM \
+P = rho^3 - rho^2). `--list half` times the serial half list (half the pair work).\n\n\
+Example:\n  isomorph bench --model lucy,eam --n 20000 --bench-threads 1,2")]
     Bench {
         /// Engines to time.
         #[arg(long, value_delimiter = ',', default_value = "md,spam")]
         engine: Vec<String>,
+        /// Models to time: lucy, eam.
+        #[arg(long, value_delimiter = ',', default_value = "lucy")]
+        model: Vec<String>,
         /// Particle counts.
         #[arg(long = "n", value_delimiter = ',', default_value = "5000,20000,80000")]
         counts: Vec<usize>,
@@ -317,6 +354,27 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             let scene = scenes::builtin(&name)?;
             println!("{}", serde_json::to_string_pretty(&scene.to_value())?);
         }
+        Command::Fields { trajectory, frame, grid, h, field, dimension, out, json } => {
+            let options = isomorph::fields::FieldsOptions { frame, dimension, h, grid, field };
+            let report = isomorph::fields::fields_command(&trajectory, &out, &options)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&report)?);
+            } else {
+                println!(
+                    "fields of frame {} of {} on a {:?} mesh: {}; {} in [{:.6}, {:.6}]",
+                    report.frame,
+                    report.frames,
+                    report.grid,
+                    report.fields.join(", "),
+                    options.field,
+                    report.range.0,
+                    report.range.1
+                );
+                for f in &report.files {
+                    println!("  wrote {f}");
+                }
+            }
+        }
         Command::Validate { name, list, resolution, json } => {
             use isomorph::validate::{PROBLEMS, problem, run_problem};
             if list {
@@ -348,10 +406,10 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 return Err(format!("{} problem(s) outside their tolerance: {}", failed.len(), failed.join(", ")).into());
             }
         }
-        Command::Bench { engine, counts, bench_threads, steps, list, json } => {
+        Command::Bench { engine, model, counts, bench_threads, steps, list, json } => {
             let mut results: Vec<BenchResult> = Vec::new();
             if !json {
-                println!("{:>6} {:>8} {:>8} {:>8} {:>14} {:>8} {:>9}", "engine", "N", "threads", "steps", "atom-steps/s", "builds", "entries/N");
+                println!("{:>6} {:>6} {:>8} {:>8} {:>8} {:>14} {:>8} {:>9}", "model", "engine", "N", "threads", "steps", "atom-steps/s", "builds", "entries/N");
             }
             for e in &engine {
                 let kind = match e.as_str() {
@@ -359,16 +417,18 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     "spam" => EngineKind::Spam,
                     other => return Err(format!("invalid `--engine`: expected md or spam, got {other:?}").into()),
                 };
-                for &n in &counts {
-                    for &t in &bench_threads {
-                        let r = bench_one(kind, n, t, steps, &list)?;
-                        if !json {
-                            println!(
-                                "{:>6} {:>8} {:>8} {:>8} {:>14.4e} {:>8} {:>9.2}",
-                                r.engine, r.n_particles, r.threads, r.steps, r.atom_steps_per_second, r.neighbour_builds, r.entries_per_particle
-                            );
+                for m in &model {
+                    for &n in &counts {
+                        for &t in &bench_threads {
+                            let r = bench_model(kind, m, n, t, steps, &list)?;
+                            if !json {
+                                println!(
+                                    "{:>6} {:>6} {:>8} {:>8} {:>8} {:>14.4e} {:>8} {:>9.2}",
+                                    r.model, r.engine, r.n_particles, r.threads, r.steps, r.atom_steps_per_second, r.neighbour_builds, r.entries_per_particle
+                                );
+                            }
+                            results.push(r);
                         }
-                        results.push(r);
                     }
                 }
             }

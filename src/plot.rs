@@ -12,7 +12,7 @@ const FONT: &[u8] = include_bytes!("plot/DejaVuSans.ttf");
 
 static REGISTER: Once = Once::new();
 
-fn register_font() {
+pub(crate) fn register_font() {
     REGISTER.call_once(|| {
         // A bad bundled font is a build bug, not an input error; plots then lack text.
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);

@@ -107,6 +107,13 @@ pub const PROBLEMS: &[Problem] = &[
         default_resolution: 48,
         run: heat_conduction,
     },
+    Problem {
+        name: "hydrostatic",
+        description: "density gradient of a column at rest under gravity g = 0.002 between reflecting floor and ceiling (P = rho^3 - rho^2 with heat), interior rows, against dP/dy = -rho g",
+        tolerance: 0.05,
+        default_resolution: 32,
+        run: hydrostatic,
+    },
 ];
 
 /// The problem called `name`.
@@ -340,18 +347,59 @@ fn heat_conduction(resolution: usize) -> Result<(f64, f64, usize)> {
     Ok((measured, expected, setup.state.len()))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn names_are_unique_and_found() -> Result<()> {
-        for p in PROBLEMS {
-            assert_eq!(problem(p.name)?.name, p.name);
-        }
-        assert!(problem("nope").is_err());
-        Ok(())
+fn hydrostatic(resolution: usize) -> Result<(f64, f64, usize)> {
+    let (g, h) = (0.002, 3.0);
+    let height = resolution as f64;
+    let scene = Scene::from_value(
+        json!({
+            "name": "hydrostatic",
+            "dimension": 2,
+            "lattice": {"kind": "square", "cells": [WIDTH, resolution], "number_density": 1.0, "origin": [0.0, 0.5]},
+            "box": {"lower": [0.0, 0.0], "lengths": [WIDTH as f64, height]},
+            "boundaries": ["periodic", "reflecting"],
+            "mass": 1.0,
+            "engine": "spam",
+            "model": {"kind": "continuum", "h": h,
+                "eos": {"kind": "barotropic", "eos": {"kind": "cubic", "rho0": 1.0}, "c_v": 1.0},
+                "gravity": [0.0, -g], "damping": {"time": 10.0}, "initial_temperature": 1.0},
+            "integrator": "velocity-verlet",
+            "dt": 0.2,
+            "steps": 0,
+            "output": {"formats": []}
+        }),
+        "validation problem hydrostatic",
+    )?;
+    let (mut state, bx) = scene.initial_state::<2>()?;
+    let mut engine = build_engine::<2>(&scene, EngineKind::Spam, &bx)?;
+    let mut integrator = Integrator::<2>::new(scene.integrator);
+    // Settle under damping for many sound-crossing and damping times.
+    let settle = (20.0 * (height + 10.0 * 10.0) / scene.dt).ceil() as usize;
+    for _ in 0..settle {
+        integrator.step(engine.dynamics.as_mut(), &mut state, scene.dt)?;
     }
+    integrator.evaluate(engine.dynamics.as_mut(), &mut state)?;
+    // Interior particles, more than h + 1 from either wall: least-squares slope of rho(y).
+    let interior: Vec<(f64, f64)> = state
+        .positions
+        .iter()
+        .zip(&state.density)
+        .filter(|(x, _)| x[1] > h + 1.0 && x[1] < height - h - 1.0)
+        .map(|(x, &rho)| (x[1], rho))
+        .collect();
+    if interior.len() < 2 * WIDTH {
+        return Err(CoreError::invalid("--resolution", format!("a column tall enough for an interior beyond h + 1 from both walls, got {resolution}")));
+    }
+    let n = interior.len() as f64;
+    let (my, mr) = (interior.iter().map(|p| p.0).sum::<f64>() / n, interior.iter().map(|p| p.1).sum::<f64>() / n);
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (y, r) in &interior {
+        sxy += (y - my) * (r - mr);
+        sxx += (y - my) * (y - my);
+    }
+    let measured = sxy / sxx;
+    // dP/dy = -rho g with P = rho^3 - rho^2: drho/dy = -rho g/(3 rho^2 - 2 rho) = -g/(3 rho - 2).
+    let expected = -g / (3.0 * mr - 2.0);
+    Ok((measured, expected, state.len()))
 }
 
 /// The standing-wave speed of a SPAM `model` on the validation strip at `resolution`, with
@@ -365,4 +413,18 @@ pub fn measure_sound_speed(
 ) -> Result<f64> {
     let mut setup = Setup::new("sound", lattice, true, resolution, model, dt)?;
     standing_wave_speed(&mut setup, expected_speed, 1e-4 * expected_speed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_found() -> Result<()> {
+        for p in PROBLEMS {
+            assert_eq!(problem(p.name)?.name, p.name);
+        }
+        assert!(problem("nope").is_err());
+        Ok(())
+    }
 }

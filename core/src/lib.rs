@@ -14,6 +14,7 @@
 
 pub mod addons;
 pub mod error;
+pub mod fields;
 pub mod geometry;
 pub mod integrator;
 pub mod io;

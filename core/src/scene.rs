@@ -168,6 +168,11 @@ pub struct Scene {
     /// Particle mass for lattice scenes and files without masses (default 1).
     #[serde(default = "one")]
     pub mass: f64,
+    /// Several species: masses assigned in turn, particle `i` getting `species_masses[i % k]`
+    /// (on a lattice, alternating sites). Replaces `mass` for lattice scenes and files
+    /// without masses.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub species_masses: Option<Vec<f64>>,
     /// Initial kinetic temperature (seeded Gaussian velocities, zero total momentum). For
     /// a file with velocities, setting it replaces them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -261,6 +266,14 @@ impl Scene {
         }
         if !(self.mass.is_finite() && self.mass > 0.0) {
             return Err(CoreError::invalid("mass", format!("a finite mass > 0, got {}", self.mass)));
+        }
+        if let Some(list) = &self.species_masses {
+            if list.is_empty() {
+                return Err(CoreError::invalid("species_masses", "at least one mass, got an empty list"));
+            }
+            if let Some((k, m)) = list.iter().enumerate().find(|(_, m)| !(m.is_finite() && **m > 0.0)) {
+                return Err(CoreError::invalid(format!("species_masses[{k}]"), format!("a finite mass > 0, got {m}")));
+            }
         }
         if let Some(t) = self.temperature
             && !(t.is_finite() && t >= 0.0)
@@ -388,14 +401,14 @@ impl Scene {
                     bx.wrap(x);
                 }
             }
-            (ParticleState::new(positions, vec![self.mass; n])?, bx)
+            (ParticleState::new(positions, self.masses_for(n))?, bx)
         } else {
             let file = self.initial_state.as_deref().unwrap_or_default();
             let path = self.base_dir.join(file);
             let frame = read_extxyz::<D>(&path)?;
             let mut state = frame.state.clone();
             if !frame.has_masses {
-                state.masses.fill(self.mass);
+                state.masses = self.masses_for(state.len());
             }
             let bx = match self.explicit_box::<D>(boundaries([Boundary::Periodic; D]))? {
                 Some(b) => b,
@@ -421,6 +434,14 @@ impl Scene {
         }
         state.validate(&bx)?;
         Ok((state, bx))
+    }
+
+    /// The masses of `n` particles: `species_masses` in turn, or `mass` for all.
+    pub fn masses_for(&self, n: usize) -> Vec<f64> {
+        match &self.species_masses {
+            Some(list) if !list.is_empty() => (0..n).map(|i| list[i % list.len()]).collect(),
+            _ => vec![self.mass; n],
+        }
     }
 
     fn explicit_box<const D: usize>(&self, kinds: [Boundary; D]) -> Result<Option<SimulationBox<D>>> {

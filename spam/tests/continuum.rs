@@ -212,3 +212,43 @@ fn gravity_along_a_periodic_axis_is_refused() {
         .expect_err("gravity along a periodic axis");
     assert!(err.to_string().contains("model.gravity[1]"), "{err}");
 }
+
+/// 1D and 3D: the same conservation (in 1D shear viscosity vanishes identically, the bulk
+/// term remains; in 3D the stress is the traceless 2/3 form).
+fn conserves_in<const D: usize>(cells: [usize; D], steps: usize) {
+    let lattice = Lattice::<D>::new(LatticeKind::Square, cells, 1.0, Vector::<D>::zeros()).expect("lattice");
+    let bx = SimulationBox::<D>::periodic(lattice.extent()).expect("box");
+    let positions = lattice.positions();
+    let n = positions.len();
+    let mut state = ParticleState::new(positions, vec![1.0; n]).expect("state");
+    state.velocities = thermal_velocities::<D>(&state.masses, 0.05, 9).expect("velocities");
+    for (e, x) in state.specific_energy.iter_mut().zip(&state.positions) {
+        *e = 1.0 + 0.3 * (x[0] / 2.0).sin();
+    }
+    let hood = Neighbourhood::new(bx, H, 0.3, ListKind::Full, None).expect("neighbourhood");
+    let physics = ContinuumPhysics::<D> {
+        viscosity: Some(Viscosity { shear: 0.5, bulk: 0.2 }),
+        conductivity: Some(0.5),
+        ..Default::default()
+    };
+    let mut engine =
+        ContinuumEngine::new(ideal_gas(), Lucy::new(D, H).expect("kernel"), hood, physics, InitialEnergy::AsGiven)
+            .expect("engine");
+    let mut integrator = Integrator::<D>::new(IntegratorKind::Rk4);
+    let e0 = kinetic_energy(&state) + integrator.evaluate(&mut engine, &mut state).expect("eval").potential_energy;
+    let k0 = kinetic_energy(&state);
+    for _ in 0..steps {
+        integrator.step(&mut engine, &mut state, 0.05).expect("step");
+    }
+    let e1 = kinetic_energy(&state) + integrator.evaluate(&mut engine, &mut state).expect("eval").potential_energy;
+    assert!(((e1 - e0) / e0).abs() < 1e-8, "{D}D: energy {e0} -> {e1}");
+    assert!(kinetic_energy(&state) < k0, "{D}D: viscosity should dissipate");
+    let scale: f64 = state.velocities.iter().map(|v| v.norm()).sum();
+    assert!(momentum(&state).norm() < 1e-12 * scale, "{D}D momentum");
+}
+
+#[test]
+fn conserves_energy_in_one_and_three_dimensions() {
+    conserves_in::<1>([40], 100);
+    conserves_in::<3>([8, 8, 8], 40);
+}

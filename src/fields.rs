@@ -1,0 +1,244 @@
+//! `isomorph fields TRAJ --frame K`: smooth-particle fields of one trajectory frame on a
+//! regular mesh ([`isomorph_core::fields`]), written as CSV and, in 2D, drawn as a PNG map
+//! with a colour bar.
+
+use crate::plot::register_font;
+use isomorph_core::fields::{FieldGrid, smooth_fields};
+use isomorph_core::io::{AtomicFile, parse_extxyz, write_file_atomically};
+use isomorph_core::kernel::Lucy;
+use isomorph_core::{CoreError, Result};
+use plotters::prelude::*;
+use serde::Serialize;
+use std::path::Path;
+
+/// What `isomorph fields` asks for.
+#[derive(Clone, Debug)]
+pub struct FieldsOptions {
+    /// Frame index (0 is the first; negative counts from the end, -1 the last).
+    pub frame: i64,
+    /// Dimension of the trajectory's states.
+    pub dimension: usize,
+    /// Lucy smoothing length of the averages.
+    pub h: f64,
+    /// Nodes per axis (default: one per unit length, at least 1).
+    pub grid: Option<Vec<usize>>,
+    /// The field the PNG map shows.
+    pub field: String,
+}
+
+/// What was written.
+#[derive(Clone, Debug, Serialize)]
+pub struct FieldsReport {
+    /// The frame used (0-based).
+    pub frame: usize,
+    /// Frames in the file.
+    pub frames: usize,
+    /// Nodes per axis.
+    pub grid: Vec<usize>,
+    /// Field names in the CSV.
+    pub fields: Vec<String>,
+    /// Smallest and largest finite value of the mapped field.
+    pub range: (f64, f64),
+    /// Files written.
+    pub files: Vec<String>,
+}
+
+/// Byte ranges of the frames of an extended-XYZ text.
+fn frame_texts<'a>(text: &'a str, name: &str) -> Result<Vec<&'a str>> {
+    let lines: Vec<&str> = text.split_inclusive('\n').collect();
+    let mut frames = Vec::new();
+    let mut k = 0;
+    let mut offset = 0;
+    while k < lines.len() {
+        if lines[k].trim().is_empty() {
+            offset += lines[k].len();
+            k += 1;
+            continue;
+        }
+        let n: usize = lines[k].trim().parse().map_err(|_| {
+            CoreError::parse(name, Some(k + 1), format!("expected a frame's particle count, found {:?}", lines[k].trim()))
+        })?;
+        let end = (k + n + 2).min(lines.len());
+        if k + n + 2 > lines.len() {
+            return Err(CoreError::parse(name, Some(k + 1), format!("a frame of {n} particles, but the file ends first")));
+        }
+        let len: usize = lines[k..end].iter().map(|l| l.len()).sum();
+        frames.push(&text[offset..offset + len]);
+        offset += len;
+        k = end;
+    }
+    Ok(frames)
+}
+
+/// Computes the fields of frame `options.frame` of `trajectory` and writes
+/// `out_dir/fields_K.csv` and (2D) `out_dir/fields_K_FIELD.png`.
+pub fn fields_command(trajectory: &Path, out_dir: &Path, options: &FieldsOptions) -> Result<FieldsReport> {
+    crate::with_dimension!(options.dimension, fields_d(trajectory, out_dir, options))
+}
+
+fn fields_d<const D: usize>(trajectory: &Path, out_dir: &Path, options: &FieldsOptions) -> Result<FieldsReport> {
+    let name = trajectory.display().to_string();
+    let text = std::fs::read_to_string(trajectory).map_err(|e| CoreError::io(name.clone(), e))?;
+    let frames = frame_texts(&text, &name)?;
+    let count = frames.len() as i64;
+    let k = if options.frame < 0 { count + options.frame } else { options.frame };
+    if !(0..count).contains(&k) {
+        return Err(CoreError::invalid(
+            "--frame",
+            format!("a frame in 0..{count} (or -1 for the last) of {name}, got {}", options.frame),
+        ));
+    }
+    let k = k as usize;
+    let frame = parse_extxyz::<D>(frames[k], &format!("{name} frame {k}"))?;
+    let bx = frame.simulation_box()?.ok_or_else(|| {
+        CoreError::invalid("trajectory", format!("frames with a Lattice (box) in their header; frame {k} of {name} has none"))
+    })?;
+    let counts: [usize; D] = match &options.grid {
+        Some(g) if g.len() != D => {
+            return Err(CoreError::invalid("--grid", format!("{D} node counts (one per axis), got {}", g.len())));
+        }
+        Some(g) => std::array::from_fn(|a| g[a]),
+        None => std::array::from_fn(|a| (bx.lengths()[a].round() as usize).max(1)),
+    };
+    let kernel = Lucy::new(D, options.h).map_err(|e| match e {
+        CoreError::Invalid { expected, .. } => CoreError::invalid("--h", expected),
+        other => other,
+    })?;
+    let grid = smooth_fields(&frame.state, &bx, &kernel, counts)?;
+    let values = grid.field(&options.field)?;
+    let finite = values.iter().copied().filter(|v| v.is_finite());
+    let range = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    std::fs::create_dir_all(out_dir).map_err(|e| CoreError::io(out_dir.display().to_string(), e))?;
+    let csv = out_dir.join(format!("fields_{k}.csv"));
+    write_file_atomically(&csv, &grid.to_csv())?;
+    let mut files = vec![csv.display().to_string()];
+    if D == 2 {
+        let png = out_dir.join(format!("fields_{k}_{}.png", options.field));
+        let title = format!("{} of frame {k} (h = {})", options.field, options.h);
+        field_map(&grid, &options.field, &png, &title)?;
+        files.push(png.display().to_string());
+    }
+    Ok(FieldsReport { frame: k, frames: frames.len(), grid: counts.to_vec(), fields: grid.names.clone(), range, files })
+}
+
+fn plot_error(e: impl std::fmt::Display) -> CoreError {
+    CoreError::invalid("plot", format!("a drawable plot ({e})"))
+}
+
+/// A perceptually ordered blue-to-yellow colour map (viridis-like, five stops).
+fn colour(t: f64) -> RGBColor {
+    const STOPS: [(f64, f64, f64); 5] =
+        [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let x = t * 4.0;
+    let i = (x.floor() as usize).min(3);
+    let f = x - i as f64;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    let mix = |p: f64, q: f64| (p + f * (q - p)).round().clamp(0.0, 255.0) as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// Draws one field of a 2D grid as a map with a colour bar into a PNG at `path`.
+pub fn field_map<const D: usize>(grid: &FieldGrid<D>, field: &str, path: &Path, title: &str) -> Result<()> {
+    if D != 2 {
+        return Err(CoreError::invalid("fields", format!("a 2D grid for a map, got {D}D")));
+    }
+    register_font();
+    let values = grid.field(field)?;
+    let (mut lo, mut hi) = values
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    if !lo.is_finite() {
+        return Err(CoreError::invalid("fields", format!("at least one finite value of {field}")));
+    }
+    if hi <= lo {
+        let pad = if lo == 0.0 { 1.0 } else { 1e-6 * lo.abs() };
+        lo -= pad;
+        hi += pad;
+    }
+    let (x0, y0) = (grid.lower[0], grid.lower[1]);
+    let (x1, y1) = (x0 + grid.spacing[0] * grid.counts[0] as f64, y0 + grid.spacing[1] * grid.counts[1] as f64);
+    let (w, h) = (1000u32, 700u32);
+    let mut buffer = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let (main, bar) = root.split_horizontally(w - 140);
+        let mut chart = ChartBuilder::on(&main)
+            .caption(title, ("sans-serif", 24))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(plot_error)?;
+        chart.configure_mesh().disable_mesh().x_desc("x").y_desc("y").label_style(("sans-serif", 15)).draw().map_err(plot_error)?;
+        let (dx, dy) = (grid.spacing[0], grid.spacing[1]);
+        chart
+            .draw_series((0..grid.len()).map(|k| {
+                let idx = grid.index_of(k);
+                let (cx, cy) = (x0 + idx[0] as f64 * dx, y0 + idx[1] as f64 * dy);
+                let v = values[k];
+                let fill = if v.is_finite() { colour((v - lo) / (hi - lo)).filled() } else { WHITE.filled() };
+                Rectangle::new([(cx, cy), (cx + dx, cy + dy)], fill)
+            }))
+            .map_err(plot_error)?;
+        let mut scale = ChartBuilder::on(&bar)
+            .margin_top(55)
+            .margin_bottom(60)
+            .margin_right(10)
+            .y_label_area_size(80)
+            .caption(field, ("sans-serif", 18))
+            .build_cartesian_2d(0.0..1.0, lo..hi)
+            .map_err(plot_error)?;
+        scale
+            .configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(plot_error)?;
+        let steps = 200;
+        scale
+            .draw_series((0..steps).map(|s| {
+                let a = lo + (hi - lo) * s as f64 / steps as f64;
+                let b = lo + (hi - lo) * (s + 1) as f64 / steps as f64;
+                Rectangle::new([(0.0, a), (1.0, b)], colour((s as f64 + 0.5) / steps as f64).filled())
+            }))
+            .map_err(plot_error)?;
+        root.present().map_err(plot_error)?;
+    }
+    let mut png_bytes = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut png_bytes, w, h);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        let mut writer = encoder.write_header().map_err(plot_error)?;
+        writer.write_image_data(&buffer).map_err(plot_error)?;
+    }
+    let mut file = AtomicFile::create(path)?;
+    file.write_bytes(&png_bytes)?;
+    file.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frames_are_split() -> Result<()> {
+        let text = "1\nc\nX 0 0 0\n2\nc\nX 0 0 0\nX 1 1 1\n";
+        let frames = frame_texts(text, "t")?;
+        assert_eq!(frames.len(), 2);
+        assert_eq!(frames[1], "2\nc\nX 0 0 0\nX 1 1 1\n");
+        assert!(frame_texts("2\nc\nX 0 0 0\n", "t").is_err());
+        Ok(())
+    }
+
+    #[test]
+    fn colour_map_ends() {
+        assert_eq!(colour(0.0), RGBColor(68, 1, 84));
+        assert_eq!(colour(1.0), RGBColor(253, 231, 37));
+    }
+}
