@@ -254,12 +254,36 @@ fn for_pairs<const D: usize>(
     }
 }
 
+/// Energy and forces of a model on a configuration, and the largest sum of the magnitudes
+/// of a particle's pair forces (the scale below which its net force is cancellation).
+struct Fields<const D: usize> {
+    energy: f64,
+    forces: Vec<Vector<D>>,
+    gross: f64,
+}
+
 /// The largest difference of two force fields relative to the largest force of the first,
-/// and the relative difference of two energies.
-fn field_errors<const D: usize>(exact: &(f64, Vec<Vector<D>>), approx: &(f64, Vec<Vector<D>>)) -> (f64, f64) {
-    let scale = exact.1.iter().fold(0.0f64, |a, f| a.max(f.norm()));
-    let diff = exact.1.iter().zip(&approx.1).fold(0.0f64, |a, (f, g)| a.max((f - g).norm()));
-    (relative(diff, scale), relative((exact.0 - approx.0).abs(), exact.0.abs()))
+/// and the relative difference of their energies. `None` for the forces when they vanish
+/// by symmetry (a perfect lattice: the largest force below 1e-9 of the gross pair force),
+/// where a relative error means nothing.
+fn field_errors<const D: usize>(exact: &Fields<D>, approx: &Fields<D>) -> (Option<f64>, f64) {
+    let scale = exact.forces.iter().fold(0.0f64, |a, f| a.max(f.norm()));
+    let diff = exact.forces.iter().zip(&approx.forces).fold(0.0f64, |a, (f, g)| a.max((f - g).norm()));
+    let force = (scale > 1e-9 * exact.gross).then(|| relative(diff, scale));
+    (force, relative((exact.energy - approx.energy).abs(), exact.energy.abs()))
+}
+
+/// Records the initial-state errors in `errors` (or a note when the forces vanish).
+fn record_initial_errors(errors: &mut BTreeMap<String, f64>, notes: &mut Vec<String>, (force, energy): (Option<f64>, f64)) {
+    match force {
+        Some(f) => {
+            errors.insert("initial_state_force".to_string(), f);
+        }
+        None => notes.push(
+            "the initial forces vanish by symmetry (a perfect lattice), so their interpolation error is not measured; add lattice.jitter for a force comparison".into(),
+        ),
+    }
+    errors.insert("initial_state_energy".to_string(), energy);
 }
 
 /// Lucy forces and energy of the initial state, from the analytic potential and from
@@ -269,8 +293,9 @@ fn lucy_fields<const D: usize>(
     state: &ParticleState<D>,
     kernel: &Lucy,
     table: Option<&LinearTable>,
-) -> (f64, Vec<Vector<D>>) {
+) -> Fields<D> {
     let mut forces = vec![Vector::<D>::zeros(); state.len()];
+    let mut gross = vec![0.0f64; state.len()];
     let mut energy = 0.0;
     for_pairs(hood, &state.positions, kernel.support(), |i, j, d, r| {
         let mm = state.masses[i] * state.masses[j];
@@ -280,8 +305,9 @@ fn lucy_fields<const D: usize>(
         };
         energy += 0.5 * mm * e;
         forces[i] += d * (mm * f_over_r);
+        gross[i] += (mm * f_over_r * r).abs();
     });
-    (energy, forces)
+    Fields { energy, forces, gross: gross.iter().fold(0.0f64, |a, &b| a.max(b)) }
 }
 
 /// An embedded-atom model as LAMMPS evaluates it: per element `a`, the density function
@@ -300,7 +326,7 @@ fn eam_fields<const D: usize>(
     state: &ParticleState<D>,
     element: &[usize],
     cutoff: f64,
-) -> (f64, Vec<Vector<D>>) {
+) -> Fields<D> {
     let n = state.len();
     let mut rho = vec![0.0; n];
     for_pairs(hood, &state.positions, cutoff, |i, j, _, r| rho[i] += (model.density)(element[j], r).0);
@@ -312,6 +338,7 @@ fn eam_fields<const D: usize>(
         fp[i] = d;
     }
     let mut forces = vec![Vector::<D>::zeros(); n];
+    let mut gross = vec![0.0f64; n];
     for_pairs(hood, &state.positions, cutoff, |i, j, d, r| {
         let rho_jp = (model.density)(element[j], r).1;
         let rho_ip = (model.density)(element[i], r).1;
@@ -319,8 +346,9 @@ fn eam_fields<const D: usize>(
         energy += 0.5 * phi;
         let psip = fp[i] * rho_jp + fp[j] * rho_ip + phip;
         forces[i] += d * (-psip / r);
+        gross[i] += psip.abs();
     });
-    (energy, forces)
+    Fields { energy, forces, gross: gross.iter().fold(0.0f64, |a, &b| a.max(b)) }
 }
 
 fn host_density_range<const D: usize>(
@@ -391,10 +419,9 @@ fn export_d<const D: usize>(scene: &Scene, out_dir: &Path) -> Result<ExportRepor
                 close.resolved_from, close.relative_force_error_below
             ));
             close_approach = Some(close);
-            let (force_t0, energy_t0) =
+            let measured =
                 field_errors(&lucy_fields(&hood, &state, &kernel, None), &lucy_fields(&hood, &state, &kernel, Some(&linear)));
-            errors.insert("initial_state_force".to_string(), force_t0);
-            errors.insert("initial_state_energy".to_string(), energy_t0);
+            record_initial_errors(&mut errors, &mut notes, measured);
             let comment = format!(
                 "# Lucy pair potential phi = m_i m_j w(r) from lucy.table (RSQ, N = {TABLE_POINTS} as in the file, so LAMMPS\n\
                  # uses the points as written); interpolation error of energy and force <= {:.2e} of their largest values.",
@@ -442,9 +469,7 @@ fn export_d<const D: usize>(scene: &Scene, out_dir: &Path) -> Result<ExportRepor
             };
             let exact = eam_fields(&analytic, &hood, &state, &element, cutoff);
             let approx = eam_fields(&tables.lammps_eval()?, &hood, &state, &element, cutoff);
-            let (force_t0, energy_t0) = field_errors(&exact, &approx);
-            tables.errors.insert("initial_state_force".to_string(), force_t0);
-            tables.errors.insert("initial_state_energy".to_string(), energy_t0);
+            record_initial_errors(&mut tables.errors, &mut notes, field_errors(&exact, &approx));
             let text = tables.to_text(&format!(
                 "scene {}, {}",
                 scene.name.as_deref().unwrap_or("unnamed"),
@@ -473,9 +498,7 @@ fn export_d<const D: usize>(scene: &Scene, out_dir: &Path) -> Result<ExportRepor
                 };
                 let exact = eam_fields(&with_core, &hood, &state, &element, cutoff);
                 let approx = eam_fields(&tables.lammps_eval()?, &hood, &state, &element, cutoff);
-                let (force_t0, energy_t0) = field_errors(&exact, &approx);
-                tables.errors.insert("initial_state_force".to_string(), force_t0);
-                tables.errors.insert("initial_state_energy".to_string(), energy_t0);
+                record_initial_errors(&mut tables.errors, &mut notes, field_errors(&exact, &approx));
             }
             let text = tables.to_text(&format!("copied from {}", path.display()))?;
             let pair = tables.pair_section(&types, r_min, [f64::NAN, f64::NAN], setfl.cutoff);

@@ -12,6 +12,9 @@
 //! | `sound-barotropic` | square | speed of a standing wave, barotropic SPAM engine, `P = rho^3 - rho^2` | `sqrt(dP/drho)` at the mean density |
 //! | `shear-wave` | square | decay rate of `v_x = A sin(k y)`, `eta = 1` | `nu k^2`, `nu = eta/rho` |
 //! | `heat-conduction` | square | decay rate of `T = 1 + A sin(k x)` at rest, `kappa = c_v = 1` | `kappa k^2/(rho c_v)` |
+//! | `couette` | square | fitted velocity difference across a channel between image walls (lower at rest, upper at `u`), steady | `u` |
+//! | `steady-conduction` | square | fitted temperature difference across a channel between image walls at 1.1 and 0.9, steady, at rest | `-0.2` |
+//! | `hydrostatic` | square | density gradient of the interior (beyond h + 1 from the walls) of a column of `L` rows settled with damping under `g = 0.002` between reflecting floor and ceiling | `drho/dy = -rho g/(dP/drho)` at the interior's mean density |
 //!
 //! The smooth-particle gradient of a mode is its continuum gradient times the kernel's
 //! Fourier transform `W(k) ~ 1 - (kh)^2 <x^2>/4` (`<x^2> = 10/56` for Lucy in 2D), once for
@@ -28,6 +31,12 @@
 //! So the problems with `P ~ 0` (the cubic fluid at density ~1, and the heat-carrying cubic
 //! fluid for shear and conduction) run on the square lattice, the ideal-gas sound wave on the
 //! triangular one.
+//!
+//! **Known failure**: `couette` is 3-4% low at every resolution tried (L = 16, 24, 32). The
+//! steady profile carries an odd-even zig-zag between adjacent rows (about +-30% of the local
+//! velocity near the moving wall), a mode the two-pass velocity-gradient-then-divergence
+//! viscous operator does not damp; the image walls excite it. A cure (not done) is a
+//! one-pass second-derivative viscous term, which is not Hoover's symmetric form.
 
 use crate::engines::build_engine;
 use isomorph_core::integrator::Integrator;
@@ -113,6 +122,20 @@ pub const PROBLEMS: &[Problem] = &[
         tolerance: 0.05,
         default_resolution: 32,
         run: hydrostatic,
+    },
+    Problem {
+        name: "couette",
+        description: "plane Couette flow between image-particle walls (lower at rest, upper at u = 0.01), eta = 1: the steady profile's fitted velocity difference between the walls against u (KNOWN TO FAIL: an undamped odd-even row mode of the two-pass viscous operator, ~3-4%)",
+        tolerance: 0.02,
+        default_resolution: 24,
+        run: couette,
+    },
+    Problem {
+        name: "steady-conduction",
+        description: "steady conduction between image-particle walls at T = 1.1 and 0.9, kappa = c_v = 1, at rest: the linear profile's fitted temperature difference between the walls against 0.2",
+        tolerance: 0.02,
+        default_resolution: 32,
+        run: steady_conduction,
     },
 ];
 
@@ -354,7 +377,7 @@ fn hydrostatic(resolution: usize) -> Result<(f64, f64, usize)> {
         json!({
             "name": "hydrostatic",
             "dimension": 2,
-            "lattice": {"kind": "square", "cells": [WIDTH, resolution], "number_density": 1.0, "origin": [0.0, 0.5]},
+            "lattice": {"kind": "square", "cells": [WIDTH, resolution], "number_density": 1.0, "origin": [0.0, 0.0]},
             "box": {"lower": [0.0, 0.0], "lengths": [WIDTH as f64, height]},
             "boundaries": ["periodic", "reflecting"],
             "mass": 1.0,
@@ -400,6 +423,87 @@ fn hydrostatic(resolution: usize) -> Result<(f64, f64, usize)> {
     // dP/dy = -rho g with P = rho^3 - rho^2: drho/dy = -rho g/(3 rho^2 - 2 rho) = -g/(3 rho - 2).
     let expected = -g / (3.0 * mr - 2.0);
     Ok((measured, expected, state.len()))
+}
+
+/// A channel of `resolution` rows between image walls at y = 0 and y = L, periodic in x,
+/// run from rest to a steady state (six e-folding times of its slowest mode, `L^2/(pi^2 D)`),
+/// then the least-squares line through `(y_i, f_i)` of every particle, evaluated at the
+/// two walls: returns `f(L) - f(0)` of the line.
+fn channel_difference(
+    name: &str,
+    resolution: usize,
+    walls: serde_json::Value,
+    extra: serde_json::Value,
+    diffusivity: f64,
+    field: fn(&ParticleState<2>, usize) -> f64,
+) -> Result<(f64, usize)> {
+    let height = resolution as f64;
+    let mut model = json!({"kind": "continuum", "h": 3.0,
+        "eos": {"kind": "barotropic", "eos": {"kind": "cubic", "rho0": 1.0}, "c_v": 1.0},
+        "walls": walls, "initial_temperature": 1.0});
+    if let (Some(m), Some(e)) = (model.as_object_mut(), extra.as_object()) {
+        for (k, v) in e {
+            m.insert(k.clone(), v.clone());
+        }
+    }
+    let scene = Scene::from_value(
+        json!({
+            "name": name,
+            "dimension": 2,
+            "lattice": {"kind": "square", "cells": [WIDTH, resolution], "number_density": 1.0, "origin": [0.0, 0.0]},
+            "box": {"lower": [0.0, 0.0], "lengths": [WIDTH as f64, height]},
+            "boundaries": ["periodic", "reflecting"],
+            "mass": 1.0,
+            "engine": "spam",
+            "model": model,
+            "integrator": "rk4",
+            "dt": 0.2,
+            "steps": 0,
+            "output": {"formats": []}
+        }),
+        &format!("validation problem {name}"),
+    )?;
+    let (mut state, bx) = scene.initial_state::<2>()?;
+    let mut engine = build_engine::<2>(&scene, EngineKind::Spam, &bx)?;
+    let mut integrator = Integrator::<2>::new(scene.integrator);
+    integrator.evaluate(engine.dynamics.as_mut(), &mut state)?;
+    let steps = (6.0 * height * height / (PI * PI * diffusivity) / scene.dt).ceil() as usize;
+    for _ in 0..steps {
+        integrator.step(engine.dynamics.as_mut(), &mut state, scene.dt)?;
+    }
+    let n = state.len() as f64;
+    let ys: Vec<f64> = state.positions.iter().map(|x| x[1]).collect();
+    let fs: Vec<f64> = (0..state.len()).map(|i| field(&state, i)).collect();
+    let (my, mf) = (ys.iter().sum::<f64>() / n, fs.iter().sum::<f64>() / n);
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (y, f) in ys.iter().zip(&fs) {
+        sxy += (y - my) * (f - mf);
+        sxx += (y - my) * (y - my);
+    }
+    Ok((sxy / sxx * height, state.len()))
+}
+
+fn couette(resolution: usize) -> Result<(f64, f64, usize)> {
+    let u = 0.01;
+    let walls = json!({"axis": 1, "lower": {"velocity": [0.0, 0.0]}, "upper": {"velocity": [u, 0.0]}});
+    let (measured, n) =
+        channel_difference("couette", resolution, walls, json!({"viscosity": {"shear": 1.0}}), 1.0, |s, i| s.velocities[i][0])?;
+    Ok((measured, u, n))
+}
+
+fn steady_conduction(resolution: usize) -> Result<(f64, f64, usize)> {
+    let (t_lo, t_hi) = (1.1, 0.9);
+    let walls = json!({"axis": 1, "lower": {"temperature": t_lo}, "upper": {"temperature": t_hi}});
+    // With c_v = 1 and a uniform density at rest, e - e_baro(rho) is the temperature.
+    let (measured, n) = channel_difference(
+        "steady-conduction",
+        resolution,
+        walls,
+        json!({"conduction": {"kappa": 1.0}}),
+        1.0,
+        |s, i| s.specific_energy[i] - 0.5 * (s.density[i] - 1.0) * (s.density[i] - 1.0),
+    )?;
+    Ok((measured, t_hi - t_lo, n))
 }
 
 /// The standing-wave speed of a SPAM `model` on the validation strip at `resolution`, with

@@ -92,7 +92,7 @@ fn validate_json_has_the_keys_and_list_names_every_problem() {
     assert_eq!(v["passed"], Value::Bool(true));
     let list = binary().args(["validate", "--list"]).output().expect("binary");
     let text = String::from_utf8_lossy(&list.stdout);
-    for name in ["sound-ideal-gas", "sound-barotropic", "shear-wave", "heat-conduction"] {
+    for name in ["sound-ideal-gas", "sound-barotropic", "shear-wave", "heat-conduction", "hydrostatic"] {
         assert!(text.contains(name), "{text}");
     }
     let bad = binary().args(["validate", "nope"]).output().expect("binary");

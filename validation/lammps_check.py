@@ -313,9 +313,10 @@ def agree_scalar(a: tuple[float, float], b: tuple[float, float], k: float) -> di
 def radial_distribution(frames: list[np.ndarray], lengths: np.ndarray, periodic: list[bool],
                         r_max: float, bins: int) -> np.ndarray:
     """g(r) of each frame in D dimensions (D = number of columns): ordered pair counts in shells
-    from scipy's periodic k-d tree, normalised by N rho V_D(shell) with the D-dimensional shell
-    volume (pi (r2^2 - r1^2) in 2D). Library g(r)s (MDAnalysis InterRDF, ASE get_rdf) use 3D
-    shells, which is wrong for 2D. Non-periodic axes get a box large enough to never wrap."""
+    from scipy's periodic k-d tree, normalised by N (N - 1)/V V_D(shell) with the D-dimensional
+    shell volume (pi (r2^2 - r1^2) in 2D), as MDAnalysis normalises in 3D. Library g(r)s
+    (MDAnalysis InterRDF, ASE get_rdf) use 3D shells, which is wrong for 2D. Non-periodic axes
+    get a box large enough never to wrap."""
     from scipy.spatial import cKDTree
     dim = frames[0].shape[1]
     edges = np.linspace(0.0, r_max, bins + 1)
@@ -341,7 +342,8 @@ def radial_distribution(frames: list[np.ndarray], lengths: np.ndarray, periodic:
         cumulative = tree.count_neighbors(tree, edges).astype(float)
         counts = np.diff(cumulative)  # ordered pairs i != j (self pairs sit at r = 0)
         n = len(x)
-        out.append(counts / (n * (n / volume) * shells))
+        # each particle sees the n - 1 others spread over the volume: g -> 1 for an ideal gas
+        out.append(counts / (n * ((n - 1) / volume) * shells))
     return np.array(out)
 
 
@@ -584,6 +586,14 @@ def check(args) -> dict:
         long_sep["max"].append(float(d.max()))
         long_sep["rms"].append(float(np.sqrt((d ** 2).mean())))
 
+    # The horizon: where the rms separation first exceeds a tenth of the mean spacing.
+    spacing = float(np.prod(lengths) / n) ** (1.0 / dim)
+    horizon = {"threshold": 0.1 * spacing, "step": None, "time": None}
+    for f, rms in zip([f for f in ours_long if f["step"] in by_step], long_sep["rms"]):
+        if rms > 0.1 * spacing:
+            horizon.update(step=f["step"], time=f["time"])
+            break
+
     k = t_quantile(1.0 - 0.0027 / 2.0, args.blocks - 1)
     lmp_table = read_lammps_log(out / "lammps-long" / "log.lammps")
     # isomorph also samples at frame steps: compare the steps both codes sampled.
@@ -655,6 +665,7 @@ def check(args) -> dict:
         "interpolation_error_bound": bound,
         "interpolation_errors": exp_early["interpolation_errors"],
         "interpolation_range": exp_early["interpolation_range"],
+        "close_approach": exp_early.get("close_approach"),
         "force_max_relative_difference": force_rel,
         "force_tolerance": force_tolerance,
         "force_per_particle_relative_difference": {
@@ -672,6 +683,8 @@ def check(args) -> dict:
         "position_tolerance": POSITION_TOLERANCE,
         "separation_early": early,
         "separation_long": long_sep,
+        "lyapunov_horizon": horizon,
+        "statistics_after_horizon": horizon["step"] is not None and horizon["step"] <= equilibrate,
         "statistics": stats,
         "mpi": mpi,
         "checks": checks,
@@ -695,7 +708,9 @@ def text_report(r: dict) -> str:
         f"{'ok' if r['checks']['forces'] else 'FAIL'}",
         f"  positions, first {min(r['early_steps'], 100)} steps: max |dx| = {r['position_max_difference_100_steps']:.3e} "
         f"(tolerance {r['position_tolerance']:g}) {'ok' if r['checks']['positions'] else 'FAIL'}",
-        f"  statistics over steps {s['window'][0]}..{s['window'][1]}, {s['blocks']} blocks, k = {s['k']:.2f}:",
+        f"  statistics over steps {s['window'][0]}..{s['window'][1]}, {s['blocks']} blocks, k = {s['k']:.2f}"
+        f" (trajectories {'decorrelated' if r['statistics_after_horizon'] else 'still correlated'} at its start; "
+        f"horizon step {r['lyapunov_horizon']['step']}):",
     ]
     for key in ("energy", "temperature", "pressure"):
         v = s[key]

@@ -30,19 +30,22 @@ def main() -> None:
                 d = json.loads(line)
                 if d.get("skipped"):
                     continue
-                key = (d["style"], d["n"], d["mpi_ranks"], d["omp_threads"])
+                sa = d.get("suffix_args", [])
+                sfx = sa[sa.index("-sf") + 1] if "-sf" in sa else "-"
+                key = (d["style"], d["n"], d["mpi_ranks"], d["omp_threads"], sfx)
                 attempts[key] = attempts.get(key, 0) + 1
                 if key not in best or d["atom_steps_per_s"] > best[key]["atom_steps_per_s"]:
                     best[key] = d
 
     order = {"table": 0, "eam": 1, "sph": 2}
-    print("| style | N | ranks x threads | steps | best M atom-steps/s | median of repeats "
+    print("| style | N | ranks x threads | suffix | steps | best M atom-steps/s | median of repeats "
           "| Pair % | neigh builds | other load (cores) | files |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    for key in sorted(best, key=lambda k: (k[2] * k[3], order.get(k[0], 9), k[1])):
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for key in sorted(best, key=lambda k: (k[2] * k[3], k[4], order.get(k[0], 9), k[1])):
         d = best[key]
         pair = d["breakdown"].get("Pair", {}).get("percent")
-        print(f"| {d['style']} | {d['n']} | {d['mpi_ranks']} x {d['omp_threads']} | {d['steps']} "
+        print(f"| {d['style']} | {d['n']} | {d['mpi_ranks']} x {d['omp_threads']} | {key[4]} "
+              f"| {d['steps']} "
               f"| **{d['atom_steps_per_s'] / 1e6:.2f}** "
               f"| {statistics.median(d['atom_steps_per_s_all']) / 1e6:.2f} "
               f"| {pair} | {d.get('neighbor_list_builds')} "

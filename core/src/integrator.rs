@@ -4,6 +4,7 @@
 //! energy if it integrates an energy equation); the integrators here advance any engine.
 
 use crate::error::{CoreError, Result};
+use crate::neighbourhood::Neighbourhood;
 use crate::state::ParticleState;
 use crate::vector::Vector;
 use serde::{Deserialize, Serialize};
@@ -54,25 +55,43 @@ pub trait Dynamics<const D: usize> {
         false
     }
 
-    /// Called right after every position update, before the rates of the new positions are
-    /// computed: where walls act, so the forces are evaluated where the particles really
-    /// are. The default does nothing (walls then act only in `end_of_step`).
-    fn after_drift(&mut self, state: &mut ParticleState<D>) -> Result<()> {
-        let _ = state;
-        Ok(())
+    /// The box and neighbour list the engine holds, if it holds one. With it, the provided
+    /// methods below apply walls, wrap and rebuild; an engine without one overrides them.
+    fn neighbourhood(&self) -> Option<&Neighbourhood<D>> {
+        None
     }
 
-    /// Called after each completed step: apply walls, wrap and rebuild neighbour lists.
-    fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()>;
+    /// Mutable access to the engine's neighbourhood.
+    fn neighbourhood_mut(&mut self) -> Option<&mut Neighbourhood<D>> {
+        None
+    }
+
+    /// Called right after every position update, before the rates of the new positions are
+    /// computed: where walls act, so the forces are evaluated where the particles really
+    /// are.
+    fn after_drift(&mut self, state: &mut ParticleState<D>) -> Result<()> {
+        match self.neighbourhood() {
+            Some(hood) => hood.apply_walls(state),
+            None => Ok(()),
+        }
+    }
+
+    /// Called after each completed step: walls, then wrapping and rebuilding the list.
+    fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {
+        match self.neighbourhood_mut() {
+            Some(hood) => hood.end_of_step(state),
+            None => Ok(()),
+        }
+    }
 
     /// How many times the engine has built its neighbour list (for benchmarks).
     fn neighbour_builds(&self) -> u64 {
-        0
+        self.neighbourhood().map_or(0, |h| h.list.builds())
     }
 
     /// Entries in the engine's neighbour list (for benchmarks).
     fn neighbour_entries(&self) -> usize {
-        0
+        self.neighbourhood().map_or(0, |h| h.list.len())
     }
 }
 

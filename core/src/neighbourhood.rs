@@ -27,6 +27,18 @@ impl<const D: usize> Neighbourhood<D> {
         Ok(Self { bx, list: NeighbourList::new(cutoff, skin, kind, capacity)? })
     }
 
+    /// Checks that the list covers an interaction of range `range` (`what` names it in the
+    /// error).
+    pub fn require_range(&self, range: f64, what: &str) -> Result<()> {
+        if self.list.cutoff() < range {
+            return Err(CoreError::invalid(
+                "neighbour cutoff",
+                format!("at least {what} {range}, got {}", self.list.cutoff()),
+            ));
+        }
+        Ok(())
+    }
+
     /// Makes the list valid for `state`'s positions (inside a step: no wrapping).
     pub fn prepare(&mut self, state: &ParticleState<D>) -> Result<()> {
         self.list.ensure(&state.positions, &self.bx).map(|_| ())

@@ -387,12 +387,7 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> EamEngi
     pub fn new(embedding: F, density: R, pair: P, neighbourhood: Neighbourhood<D>) -> Result<Self> {
         embedding.validate()?;
         let range = density.cutoff().max(pair.cutoff());
-        if neighbourhood.list.cutoff() < range {
-            return Err(CoreError::invalid(
-                "neighbour cutoff",
-                format!("at least the embedded-atom model's range {range}, got {}", neighbourhood.list.cutoff()),
-            ));
-        }
+        neighbourhood.require_range(range, "the embedded-atom model's range")?;
         Ok(Self {
             embedding,
             density,
@@ -408,12 +403,7 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> EamEngi
 
     /// The engine with Hamiltonian add-ons (the neighbour cutoff must cover their range).
     pub fn with_addons(mut self, addons: AddOns<D, Lucy>) -> Result<Self> {
-        if self.neighbourhood.list.cutoff() < addons.range() {
-            return Err(CoreError::invalid(
-                "neighbour cutoff",
-                format!("at least the add-ons' range {}, got {}", addons.range(), self.neighbourhood.list.cutoff()),
-            ));
-        }
+        self.neighbourhood.require_range(addons.range(), "the add-ons' range")?;
         self.addons = addons;
         Ok(self)
     }
@@ -573,20 +563,12 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamic
         Ok(Evaluation { potential_energy, virial })
     }
 
-    fn after_drift(&mut self, state: &mut ParticleState<D>) -> Result<()> {
-        self.neighbourhood.apply_walls(state)
+    fn neighbourhood(&self) -> Option<&Neighbourhood<D>> {
+        Some(&self.neighbourhood)
     }
 
-    fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {
-        self.neighbourhood.end_of_step(state)
-    }
-
-    fn neighbour_builds(&self) -> u64 {
-        self.neighbourhood.list.builds()
-    }
-
-    fn neighbour_entries(&self) -> usize {
-        self.neighbourhood.list.len()
+    fn neighbourhood_mut(&mut self) -> Option<&mut Neighbourhood<D>> {
+        Some(&mut self.neighbourhood)
     }
 }
 

@@ -5,7 +5,7 @@ use isomorph_core::integrator::{Dynamics, Evaluation, Rates};
 use isomorph_core::neighbourhood::Neighbourhood;
 use isomorph_core::pairs::{ordered_sum, sum_pair_scalars, sum_pair_vectors};
 use isomorph_core::state::ParticleState;
-use isomorph_core::{CoreError, Result, Vector};
+use isomorph_core::{Result, Vector};
 
 /// Molecular dynamics with a pair potential `P`.
 #[derive(Debug)]
@@ -20,12 +20,7 @@ pub struct MdEngine<const D: usize, P: PairPotential> {
 impl<const D: usize, P: PairPotential> MdEngine<D, P> {
     /// An engine for `potential` in `neighbourhood` (whose cutoff must cover the potential).
     pub fn new(potential: P, neighbourhood: Neighbourhood<D>) -> Result<Self> {
-        if neighbourhood.list.cutoff() < potential.cutoff() {
-            return Err(CoreError::invalid(
-                "neighbour cutoff",
-                format!("at least the potential's range {}, got {}", potential.cutoff(), neighbourhood.list.cutoff()),
-            ));
-        }
+        neighbourhood.require_range(potential.cutoff(), "the potential's range")?;
         Ok(Self { potential, neighbourhood, forces: Vec::new(), virial: Vec::new(), energy: Vec::new() })
     }
 
@@ -89,19 +84,11 @@ impl<const D: usize, P: PairPotential> Dynamics<D> for MdEngine<D, P> {
         Ok(Evaluation { potential_energy: ordered_sum(&self.energy), virial: ordered_sum(&self.virial) })
     }
 
-    fn after_drift(&mut self, state: &mut ParticleState<D>) -> Result<()> {
-        self.neighbourhood.apply_walls(state)
+    fn neighbourhood(&self) -> Option<&Neighbourhood<D>> {
+        Some(&self.neighbourhood)
     }
 
-    fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {
-        self.neighbourhood.end_of_step(state)
-    }
-
-    fn neighbour_builds(&self) -> u64 {
-        self.neighbourhood.list.builds()
-    }
-
-    fn neighbour_entries(&self) -> usize {
-        self.neighbourhood.list.len()
+    fn neighbourhood_mut(&mut self) -> Option<&mut Neighbourhood<D>> {
+        Some(&mut self.neighbourhood)
     }
 }

@@ -24,7 +24,9 @@
 
 use crate::eos::{AnyEos, EquationOfState};
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates};
+use isomorph_core::geometry::{Boundary, SimulationBox};
 use isomorph_core::kernel::WeightFunction;
+use isomorph_core::neighbour::{ListKind, NeighbourList};
 use isomorph_core::neighbourhood::Neighbourhood;
 use isomorph_core::pair_terms::{PairSum, sum_pair_terms};
 use isomorph_core::pairs::{ordered_sum, sum_pair_scalars};
@@ -327,6 +329,14 @@ pub struct ContinuumEngine<const D: usize, E: ThermalEos, K: WeightFunction> {
     /// The time step to check against the stability limits at `prepare`.
     dt: Option<f64>,
     prepared: bool,
+    work: Work<D>,
+    walls: Option<ImageWalls<D>>,
+    ghosts: Option<Box<Ghosts<D>>>,
+}
+
+/// Per-particle work arrays of one evaluation.
+#[derive(Debug, Default)]
+struct Work<const D: usize> {
     pressure_over_rho2: Vec<f64>,
     temperature: Vec<f64>,
     volume: Vec<f64>,
@@ -335,6 +345,38 @@ pub struct ContinuumEngine<const D: usize, E: ThermalEos, K: WeightFunction> {
     temperature_gradient: Vec<Vector<D>>,
     flux_over_rho2: Vec<Vector<D>>,
     terms: Vec<Terms<D>>,
+}
+
+/// What an image wall holds its side of the fluid at.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallState<const D: usize> {
+    /// The wall's velocity (images get `2 v_wall - v`: no slip).
+    pub velocity: Vector<D>,
+    /// The wall's temperature (images get `2 T_wall - T`), or `None` for an adiabatic wall
+    /// (images keep `T`).
+    pub temperature: Option<f64>,
+}
+
+/// Image-particle walls at both ends of one axis (physics.md 7.1): every particle within
+/// `h` of a wall has a mirror image across it, which enters the sums of the real particles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImageWalls<const D: usize> {
+    /// The axis (its box boundary must be `reflecting`, which keeps particles inside).
+    pub axis: usize,
+    /// The wall at the lower end.
+    pub lower: WallState<D>,
+    /// The wall at the upper end.
+    pub upper: WallState<D>,
+}
+
+/// The real particles followed by their images, with a list over them.
+#[derive(Debug)]
+struct Ghosts<const D: usize> {
+    state: ParticleState<D>,
+    /// For each image: its source particle and whether it mirrors the upper wall.
+    images: Vec<(usize, bool)>,
+    bx: SimulationBox<D>,
+    list: NeighbourList<D>,
 }
 
 impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> {
@@ -383,15 +425,48 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
             initial,
             dt: None,
             prepared: false,
-            pressure_over_rho2: Vec::new(),
-            temperature: Vec::new(),
-            volume: Vec::new(),
-            velocity_gradient: Vec::new(),
-            stress_over_rho2: Vec::new(),
-            temperature_gradient: Vec::new(),
-            flux_over_rho2: Vec::new(),
-            terms: Vec::new(),
+            work: Work::default(),
+            walls: None,
+            ghosts: None,
         })
+    }
+
+    /// The engine with image-particle walls. The walls' axis must be `reflecting` in the
+    /// box, and wall temperatures finite and `> 0`.
+    pub fn with_image_walls(mut self, walls: ImageWalls<D>) -> Result<Self> {
+        let axis = walls.axis;
+        if axis >= D {
+            return Err(CoreError::invalid("model.walls.axis", format!("an axis below {D}, got {axis}")));
+        }
+        if self.neighbourhood.bx.boundaries()[axis] != Boundary::Reflecting {
+            return Err(CoreError::invalid(
+                "model.walls.axis",
+                format!(
+                    "an axis whose box boundary is `reflecting` (image walls on a periodic or open axis make no sense); axis {axis} is {:?}",
+                    self.neighbourhood.bx.boundaries()[axis]
+                ),
+            ));
+        }
+        for (name, wall) in [("lower", walls.lower), ("upper", walls.upper)] {
+            if let Some(t) = wall.temperature
+                && !(t.is_finite() && t > 0.0)
+            {
+                return Err(CoreError::invalid(format!("model.walls.{name}.temperature"), format!("a finite wall temperature > 0, got {t}")));
+            }
+            if wall.velocity.iter().any(|c| !c.is_finite()) || wall.velocity[axis] != 0.0 {
+                return Err(CoreError::invalid(
+                    format!("model.walls.{name}.velocity"),
+                    format!("finite components, 0 along the wall's normal (axis {axis}), got {:?}", wall.velocity.as_slice()),
+                ));
+            }
+        }
+        let mut bx = self.neighbourhood.bx.clone();
+        bx.set_boundary(axis, Boundary::Open);
+        let list = NeighbourList::new(self.neighbourhood.list.cutoff(), 0.0, ListKind::Full, None)?;
+        let state = ParticleState::new(Vec::new(), Vec::new())?;
+        self.ghosts = Some(Box::new(Ghosts { state, images: Vec::new(), bx, list }));
+        self.walls = Some(walls);
+        Ok(self)
     }
 
     /// Checks `dt` against the stability limits when the engine is prepared: a larger `dt`
@@ -421,9 +496,10 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
         &self.neighbourhood
     }
 
-    /// Per-particle temperatures of the last evaluation.
+    /// Per-particle temperatures of the last evaluation (real particles first, then any
+    /// wall images).
     pub fn temperatures(&self) -> &[f64] {
-        &self.temperature
+        &self.work.temperature
     }
 
     /// A description for reports.
@@ -536,8 +612,10 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
         }
         limits
     }
+}
 
-    fn thermodynamics(&mut self, state: &ParticleState<D>) -> Result<()> {
+impl<const D: usize> Work<D> {
+    fn thermodynamics<E: ThermalEos>(&mut self, eos: &E, state: &ParticleState<D>) -> Result<()> {
         let n = state.len();
         self.pressure_over_rho2.resize(n, 0.0);
         self.temperature.resize(n, 0.0);
@@ -545,8 +623,8 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
         for i in 0..n {
             let rho = state.density[i];
             let e = state.specific_energy[i];
-            let checked = self.eos.check_state(rho, e);
-            let p = self.eos.pressure(rho, e) / (rho * rho);
+            let checked = eos.check_state(rho, e);
+            let p = eos.pressure(rho, e) / (rho * rho);
             if checked.is_err() || !p.is_finite() {
                 let why = match checked {
                     Err(err) => err.to_string(),
@@ -557,24 +635,24 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
                     time: state.time,
                     reason: format!(
                         "particle {i}: density {rho}, specific energy {e} is outside the range of {} ({why}); reduce dt",
-                        self.eos.describe()
+                        eos.describe()
                     ),
                 });
             }
             self.pressure_over_rho2[i] = p;
-            self.temperature[i] = self.eos.temperature(rho, e);
+            self.temperature[i] = eos.temperature(rho, e);
             self.volume[i] = state.masses[i] / rho;
         }
         Ok(())
     }
 
-    fn viscous_stress(&mut self, state: &ParticleState<D>, viscosity: Viscosity) {
+    fn velocity_gradient<K: WeightFunction>(&mut self, kernel: &K, list: &NeighbourList<D>, state: &ParticleState<D>) {
         let n = state.len();
         self.velocity_gradient.resize(n, Matrix::<D>::zeros());
         self.stress_over_rho2.resize(n, Matrix::<D>::zeros());
-        let (v, vol, kernel) = (&state.velocities, &self.volume, &self.kernel);
+        let (v, vol) = (&state.velocities, &self.volume);
         sum_pair_terms(
-            &self.neighbourhood.list,
+            list,
             &state.positions,
             |i, j, d, r2| {
                 let g = *d * kernel.derivative_over_r_r2(r2);
@@ -582,6 +660,10 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
             },
             &mut self.velocity_gradient,
         );
+    }
+
+    fn viscous_stress_from_gradient(&mut self, state: &ParticleState<D>, viscosity: Viscosity) {
+        self.stress_over_rho2.resize(state.len(), Matrix::<D>::zeros());
         let traceless = 2.0 / D as f64;
         for ((s, l), &rho) in self.stress_over_rho2.iter_mut().zip(&self.velocity_gradient).zip(&state.density) {
             let div = l.trace();
@@ -591,28 +673,32 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
         }
     }
 
-    fn heat_flux(&mut self, state: &ParticleState<D>, kappa: f64) {
+    fn temperature_gradient<K: WeightFunction>(&mut self, kernel: &K, list: &NeighbourList<D>, state: &ParticleState<D>) {
         let n = state.len();
         self.temperature_gradient.resize(n, Vector::<D>::zeros());
         self.flux_over_rho2.resize(n, Vector::<D>::zeros());
-        let (t, vol, kernel) = (&self.temperature, &self.volume, &self.kernel);
+        let (t, vol) = (&self.temperature, &self.volume);
         sum_pair_terms(
-            &self.neighbourhood.list,
+            list,
             &state.positions,
             |i, j, d, r2| *d * ((vol[j] * (t[j] - t[i])) * kernel.derivative_over_r_r2(r2)),
             &mut self.temperature_gradient,
         );
+    }
+
+    fn heat_flux_from_gradient(&mut self, state: &ParticleState<D>, kappa: f64) {
+        self.flux_over_rho2.resize(state.len(), Vector::<D>::zeros());
         for ((q, grad), &rho) in self.flux_over_rho2.iter_mut().zip(&self.temperature_gradient).zip(&state.density) {
             *q = *grad * (-kappa / (rho * rho));
         }
     }
 
     /// The main pair loop, monomorphised per combination of terms.
-    fn pair_terms<const VISCOUS: bool, const HEAT: bool>(&mut self, state: &ParticleState<D>) {
-        let (m, v, kernel) = (&state.masses, &state.velocities, &self.kernel);
+    fn pair_terms<const VISCOUS: bool, const HEAT: bool, K: WeightFunction>(&mut self, kernel: &K, list: &NeighbourList<D>, state: &ParticleState<D>) {
+        let (m, v) = (&state.masses, &state.velocities);
         let (p, s, q) = (&self.pressure_over_rho2, &self.stress_over_rho2, &self.flux_over_rho2);
         sum_pair_terms(
-            &self.neighbourhood.list,
+            list,
             &state.positions,
             |i, j, d, r2| {
                 let g = *d * kernel.derivative_over_r_r2(r2);
@@ -636,6 +722,120 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
     }
 }
 
+impl<const D: usize> Work<D> {
+    /// Picks the monomorphised main loop once, outside the pair loop.
+    fn run_pair_terms<K: WeightFunction>(
+        &mut self,
+        kernel: &K,
+        list: &NeighbourList<D>,
+        state: &ParticleState<D>,
+        viscous: bool,
+        heat: bool,
+    ) {
+        match (viscous, heat) {
+            (false, false) => self.pair_terms::<false, false, K>(kernel, list, state),
+            (true, false) => self.pair_terms::<true, false, K>(kernel, list, state),
+            (false, true) => self.pair_terms::<false, true, K>(kernel, list, state),
+            (true, true) => self.pair_terms::<true, true, K>(kernel, list, state),
+        }
+    }
+}
+
+impl<const D: usize> Ghosts<D> {
+    /// Real particles (density already summed over the reals alone) followed by the images
+    /// of those within the support of a wall; the list over them; densities summed again
+    /// over reals and images, the images' copied from their sources.
+    fn build<K: WeightFunction>(&mut self, real: &ParticleState<D>, walls: &ImageWalls<D>, kernel: &K) -> Result<()> {
+        let axis = walls.axis;
+        let lo = self.bx.lower()[axis];
+        let hi = lo + self.bx.lengths()[axis];
+        let reach = kernel.support();
+        let n = real.len();
+        self.images.clear();
+        for (i, x) in real.positions.iter().enumerate() {
+            if x[axis] - lo < reach {
+                self.images.push((i, false));
+            }
+            if hi - x[axis] < reach {
+                self.images.push((i, true));
+            }
+        }
+        let total = n + self.images.len();
+        let ext = &mut self.state;
+        ext.positions.clear();
+        ext.positions.extend_from_slice(&real.positions);
+        ext.velocities.clear();
+        ext.velocities.extend_from_slice(&real.velocities);
+        ext.masses.clear();
+        ext.masses.extend_from_slice(&real.masses);
+        ext.specific_energy.clear();
+        ext.specific_energy.extend_from_slice(&real.specific_energy);
+        for &(i, upper) in &self.images {
+            let mut x = real.positions[i];
+            let wall = if upper { walls.upper } else { walls.lower };
+            x[axis] = 2.0 * (if upper { hi } else { lo }) - x[axis];
+            ext.positions.push(x);
+            ext.velocities.push(wall.velocity * 2.0 - real.velocities[i]);
+            ext.masses.push(real.masses[i]);
+            ext.specific_energy.push(real.specific_energy[i]);
+        }
+        ext.density.resize(total, 0.0);
+        ext.step = real.step;
+        ext.time = real.time;
+        // The set changes as particles come and go near the walls: rebuild every time.
+        self.list.invalidate();
+        self.list.ensure(&ext.positions, &self.bx)?;
+        let masses = &ext.masses;
+        sum_pair_scalars(&self.list, &ext.positions, |_, j, r2| masses[j] * kernel.value_r2(r2), &mut ext.density);
+        let w0 = kernel.value(0.0);
+        for (rho, m) in ext.density.iter_mut().zip(masses.iter()).take(n) {
+            *rho += m * w0;
+        }
+        for (k, &(i, _)) in self.images.iter().enumerate() {
+            ext.density[n + k] = ext.density[i];
+        }
+        Ok(())
+    }
+
+    /// Gives each image the specific energy of temperature `2 T_wall - T` (adiabatic walls:
+    /// the source's).
+    fn fill_images<E: ThermalEos>(&mut self, eos: &E, walls: &ImageWalls<D>) {
+        let n = self.state.len() - self.images.len();
+        for (k, &(i, upper)) in self.images.iter().enumerate() {
+            let wall = if upper { walls.upper } else { walls.lower };
+            if let Some(tw) = wall.temperature {
+                let rho = self.state.density[i];
+                let t = eos.temperature(rho, self.state.specific_energy[i]);
+                self.state.specific_energy[n + k] = eos.specific_energy_at(rho, 2.0 * tw - t);
+            }
+        }
+    }
+
+    /// The image of `v(x)` is `2 v_w - v(R x)`, so its gradient is `-(grad v) R`.
+    fn mirror_velocity_gradients(&self, gradients: &mut [Matrix<D>], axis: usize) {
+        let n = self.state.len() - self.images.len();
+        for (k, &(i, _)) in self.images.iter().enumerate() {
+            let mut l = -gradients[i];
+            for a in 0..D {
+                l[(a, axis)] = -l[(a, axis)];
+            }
+            gradients[n + k] = l;
+        }
+    }
+
+    /// The image of `T(x)` is `2 T_w - T(R x)` (gradient `-R grad T`) at a wall with a
+    /// temperature, `T(R x)` (gradient `R grad T`) at an adiabatic one.
+    fn mirror_temperature_gradients(&self, gradients: &mut [Vector<D>], walls: &ImageWalls<D>) {
+        let n = self.state.len() - self.images.len();
+        for (k, &(i, upper)) in self.images.iter().enumerate() {
+            let wall = if upper { walls.upper } else { walls.lower };
+            let mut g = gradients[i];
+            g[walls.axis] = -g[walls.axis];
+            gradients[n + k] = if wall.temperature.is_some() { -g } else { g };
+        }
+    }
+}
+
 impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for ContinuumEngine<D, E, K> {
     fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()> {
         if !self.prepared {
@@ -644,25 +844,48 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
             self.compute_density(state)?;
         }
         let n = state.len();
-        self.thermodynamics(state)?;
         let viscosity = self.physics.viscosity;
         let conductivity = self.physics.conductivity;
-        if let Some(visc) = viscosity {
-            self.viscous_stress(state, visc);
-        }
-        if let Some(kappa) = conductivity {
-            self.heat_flux(state, kappa);
-        }
-        self.terms.resize(n, Terms::zero());
-        match (viscosity.is_some(), conductivity.is_some()) {
-            (false, false) => self.pair_terms::<false, false>(state),
-            (true, false) => self.pair_terms::<true, false>(state),
-            (false, true) => self.pair_terms::<false, true>(state),
-            (true, true) => self.pair_terms::<true, true>(state),
+        let Self { eos, kernel, neighbourhood, work, walls, ghosts, .. } = self;
+        match (walls.as_ref(), ghosts.as_deref_mut()) {
+            (Some(walls), Some(ghosts)) => {
+                ghosts.build(state, walls, kernel)?;
+                ghosts.fill_images(eos, walls);
+                work.thermodynamics(eos, &ghosts.state)?;
+                let ext = &ghosts.state;
+                if let Some(visc) = viscosity {
+                    work.velocity_gradient(kernel, &ghosts.list, ext);
+                    ghosts.mirror_velocity_gradients(&mut work.velocity_gradient, walls.axis);
+                    work.viscous_stress_from_gradient(ext, visc);
+                }
+                if let Some(kappa) = conductivity {
+                    work.temperature_gradient(kernel, &ghosts.list, ext);
+                    ghosts.mirror_temperature_gradients(&mut work.temperature_gradient, walls);
+                    work.heat_flux_from_gradient(ext, kappa);
+                }
+                work.terms.resize(ext.len(), Terms::zero());
+                work.run_pair_terms(kernel, &ghosts.list, ext, viscosity.is_some(), conductivity.is_some());
+                // The real particles' densities include their images.
+                state.density[..n].copy_from_slice(&ext.density[..n]);
+            }
+            _ => {
+                work.thermodynamics(eos, state)?;
+                let list = &neighbourhood.list;
+                if let Some(visc) = viscosity {
+                    work.velocity_gradient(kernel, list, state);
+                    work.viscous_stress_from_gradient(state, visc);
+                }
+                if let Some(kappa) = conductivity {
+                    work.temperature_gradient(kernel, list, state);
+                    work.heat_flux_from_gradient(state, kappa);
+                }
+                work.terms.resize(n, Terms::zero());
+                work.run_pair_terms(kernel, list, state, viscosity.is_some(), conductivity.is_some());
+            }
         }
         rates.accelerations.resize(n, Vector::<D>::zeros());
         rates.energy_rates.resize(n, 0.0);
-        for ((a, r), t) in rates.accelerations.iter_mut().zip(rates.energy_rates.iter_mut()).zip(&self.terms) {
+        for ((a, r), t) in rates.accelerations.iter_mut().zip(rates.energy_rates.iter_mut()).zip(&work.terms) {
             *a = t.acceleration;
             *r = t.energy_rate;
         }
@@ -688,7 +911,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                 state.positions.iter().zip(&state.masses).map(|(x, m)| -m * g.dot(x)).collect();
             potential += ordered_sum(&gravitational);
         }
-        let virial: Vec<f64> = self.terms.iter().zip(&state.masses).map(|(t, m)| t.virial * m).collect();
+        let virial: Vec<f64> = self.work.terms.iter().zip(&state.masses).map(|(t, m)| t.virial * m).collect();
         Ok(Evaluation { potential_energy: potential, virial: ordered_sum(&virial) })
     }
 

@@ -15,6 +15,10 @@
 //!   `e = e(rho) + c_v T`: a barotropic fluid that carries heat).
 //! - `viscosity`, `conduction`, `gravity`, `damping` (`{"time": tau}`): each term is on only
 //!   when present (and not `null`). Gravity must be zero along periodic axes.
+//! - `walls`: `{"axis": 1, "lower": {"velocity": [0, 0], "temperature": 1}, "upper": {...}}`,
+//!   image-particle walls at both ends of a `reflecting` axis (physics.md 7.1): particles
+//!   within `h` of a wall are mirrored across it with velocity `2 v_wall - v` and temperature
+//!   `2 T_wall - T` (no `temperature`: an adiabatic wall, images keep `T`).
 //! - `initial_temperature` or `initial_specific_energy` (at most one): how `e` starts; with
 //!   neither, `e` comes from the `initial_state` file's `specific_energy` column (a lattice
 //!   scene must give one).
@@ -23,13 +27,14 @@
 //! at the initial state; a larger `dt` is refused with an error naming the limit.
 
 use crate::continuum::{
-    AnyThermalEos, CaloricBarotrope, ContinuumEngine, ContinuumPhysics, IdealGas, InitialEnergy, Viscosity,
+    AnyThermalEos, CaloricBarotrope, ContinuumEngine, ContinuumPhysics, IdealGas, ImageWalls, InitialEnergy, Viscosity,
+    WallState,
 };
 use crate::model::{EosSpec, model_kernel};
 use isomorph_core::kernel::Lucy;
 use isomorph_core::neighbourhood::Neighbourhood;
 use isomorph_core::vector::from_slice;
-use isomorph_core::{CoreError, Result};
+use isomorph_core::{CoreError, Result, Vector};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -93,6 +98,47 @@ pub struct DampingSpec {
     pub time: f64,
 }
 
+/// One image wall, `model.walls.lower` or `model.walls.upper`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallSpec {
+    /// The wall's velocity, one component per axis (default at rest); 0 along the normal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<Vec<f64>>,
+    /// The wall's temperature (default: an adiabatic wall).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub temperature: Option<f64>,
+}
+
+/// `model.walls`: image-particle walls at both ends of one `reflecting` axis.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallsSpec {
+    /// The axis (0, 1 or 2).
+    pub axis: usize,
+    /// The wall at the lower end.
+    pub lower: WallSpec,
+    /// The wall at the upper end.
+    pub upper: WallSpec,
+}
+
+impl WallsSpec {
+    /// The walls in `D` dimensions.
+    pub fn build<const D: usize>(&self) -> Result<ImageWalls<D>> {
+        let wall = |w: &WallSpec, name: &str| -> Result<WallState<D>> {
+            let velocity = match &w.velocity {
+                None => Vector::<D>::zeros(),
+                Some(v) if v.len() != D => {
+                    return Err(CoreError::invalid(format!("model.walls.{name}.velocity"), format!("{D} components, got {}", v.len())));
+                }
+                Some(v) => from_slice::<D>(v),
+            };
+            Ok(WallState { velocity, temperature: w.temperature })
+        };
+        Ok(ImageWalls { axis: self.axis, lower: wall(&self.lower, "lower")?, upper: wall(&self.upper, "upper")? })
+    }
+}
+
 /// A continuum SPAM model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -113,6 +159,9 @@ pub struct ContinuumModel {
     /// A drag, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<DampingSpec>,
+    /// Image-particle walls, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub walls: Option<WallsSpec>,
     /// Initial temperature of every particle.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub initial_temperature: Option<f64>,
@@ -198,6 +247,10 @@ impl ContinuumModel {
         let eos = self.eos.build(base_dir)?;
         let engine =
             ContinuumEngine::new(eos, kernel, neighbourhood, self.physics::<D>()?, self.initial_energy(from_lattice)?)?;
+        let engine = match &self.walls {
+            Some(w) => engine.with_image_walls(w.build::<D>()?)?,
+            None => engine,
+        };
         Ok(match dt {
             Some(dt) => engine.with_time_step_check(dt),
             None => engine,

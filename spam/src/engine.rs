@@ -28,12 +28,7 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> SpamEngine<D, E, K> 
     /// An engine for `eos` with `kernel` in `neighbourhood`.
     pub fn new(eos: E, kernel: K, neighbourhood: Neighbourhood<D>) -> Result<Self> {
         eos.validate()?;
-        if neighbourhood.list.cutoff() < kernel.support() {
-            return Err(CoreError::invalid(
-                "neighbour cutoff",
-                format!("at least the kernel support {}, got {}", kernel.support(), neighbourhood.list.cutoff()),
-            ));
-        }
+        neighbourhood.require_range(kernel.support(), "the kernel support")?;
         Ok(Self {
             eos,
             kernel,
@@ -46,12 +41,7 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> SpamEngine<D, E, K> 
 
     /// The engine with Hamiltonian add-ons (the neighbour cutoff must cover their range).
     pub fn with_addons(mut self, addons: AddOns<D, K>) -> Result<Self> {
-        if self.neighbourhood.list.cutoff() < addons.range() {
-            return Err(CoreError::invalid(
-                "neighbour cutoff",
-                format!("at least the add-ons' range {}, got {}", addons.range(), self.neighbourhood.list.cutoff()),
-            ));
-        }
+        self.neighbourhood.require_range(addons.range(), "the add-ons' range")?;
         self.addons = addons;
         Ok(self)
     }
@@ -174,19 +164,11 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
         Ok(evaluation)
     }
 
-    fn after_drift(&mut self, state: &mut ParticleState<D>) -> Result<()> {
-        self.neighbourhood.apply_walls(state)
+    fn neighbourhood(&self) -> Option<&Neighbourhood<D>> {
+        Some(&self.neighbourhood)
     }
 
-    fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {
-        self.neighbourhood.end_of_step(state)
-    }
-
-    fn neighbour_builds(&self) -> u64 {
-        self.neighbourhood.list.builds()
-    }
-
-    fn neighbour_entries(&self) -> usize {
-        self.neighbourhood.list.len()
+    fn neighbourhood_mut(&mut self) -> Option<&mut Neighbourhood<D>> {
+        Some(&mut self.neighbourhood)
     }
 }

@@ -252,3 +252,48 @@ fn conserves_energy_in_one_and_three_dimensions() {
     conserves_in::<1>([40], 100);
     conserves_in::<3>([8, 8, 8], 40);
 }
+
+#[test]
+fn image_walls_refuse_periodic_axes_and_bad_wall_values() {
+    use isomorph_spam::continuum::{ImageWalls, WallState};
+    let at_rest = WallState { velocity: Vector::<2>::zeros(), temperature: Some(1.0) };
+    let walls = ImageWalls { axis: 1, lower: at_rest, upper: at_rest };
+    let build = |boundaries: [Boundary; 2], walls: ImageWalls<2>| {
+        let bx = SimulationBox::<2>::new(Vector::<2>::zeros(), Vector::<2>::new(16.0, 16.0), boundaries).expect("box");
+        engine(&bx, ideal_gas(), ContinuumPhysics::default(), InitialEnergy::SpecificEnergy(1.0), ListKind::Full)
+            .with_image_walls(walls)
+    };
+    let err = build([Boundary::Periodic, Boundary::Periodic], walls).expect_err("periodic axis");
+    assert!(err.to_string().contains("model.walls.axis"), "{err}");
+    let cold = ImageWalls { lower: WallState { temperature: Some(0.0), ..at_rest }, ..walls };
+    let err = build([Boundary::Periodic, Boundary::Reflecting], cold).expect_err("T_wall = 0");
+    assert!(err.to_string().contains("model.walls.lower.temperature"), "{err}");
+    let normal = ImageWalls { upper: WallState { velocity: Vector::<2>::new(0.0, 1.0), ..at_rest }, ..walls };
+    let err = build([Boundary::Periodic, Boundary::Reflecting], normal).expect_err("normal wall velocity");
+    assert!(err.to_string().contains("model.walls.upper.velocity"), "{err}");
+    assert!(build([Boundary::Periodic, Boundary::Reflecting], walls).is_ok());
+}
+
+#[test]
+fn a_fluid_at_rest_between_image_walls_stays_at_rest() {
+    use isomorph_spam::continuum::{ImageWalls, WallState};
+    let bx = SimulationBox::<2>::new(Vector::<2>::zeros(), Vector::<2>::new(8.0, 16.0), [Boundary::Periodic, Boundary::Reflecting])
+        .expect("box");
+    let lattice = Lattice::<2>::new(LatticeKind::Square, [8, 16], 1.0, Vector::<2>::zeros()).expect("lattice");
+    let n = lattice.len();
+    let mut state = ParticleState::new(lattice.positions(), vec![1.0; n]).expect("state");
+    let eos = AnyThermalEos::Caloric(CaloricBarotrope { eos: AnyEos::Cubic(CubicFluid { rho0: 1.0 }), c_v: 1.0 });
+    let adiabatic = WallState { velocity: Vector::<2>::zeros(), temperature: None };
+    let mut eng = engine(&bx, eos, viscous_conducting(), InitialEnergy::Temperature(1.0), ListKind::Full)
+        .with_image_walls(ImageWalls { axis: 1, lower: adiabatic, upper: adiabatic })
+        .expect("walls");
+    let mut rates = Rates::<2>::new(n, true);
+    eng.compute_rates(&mut state, &mut rates).expect("rates");
+    // With images the wall rows have the bulk density, and nothing pushes them.
+    for (rho, x) in state.density.iter().zip(&state.positions) {
+        assert!((rho - state.density[n / 2]).abs() < 1e-9, "rho {rho} at y = {}", x[1]);
+    }
+    for a in &rates.accelerations {
+        assert!(a.norm() < 1e-12, "{a:?}");
+    }
+}
