@@ -39,9 +39,9 @@ pub fn bench_scene(n: usize, list: &str) -> Result<Scene> {
 }
 
 /// The benchmark scene of a built-in model (`lucy` or `eam`) for `n` particles, at the
-/// conditions LAMMPS is timed at (dt = 0.01, skin 0.3).
+/// conditions LAMMPS is timed at (dt = 0.01, kT = 0.01, skin 0.3).
 pub fn bench_model_scene(model: &str, n: usize, list: &str) -> Result<Scene> {
-    scenes::builtin(model)?.with_overrides(&[format!("n={n}"), format!("list=\"{list}\""), "dt=0.01".into()])
+    scenes::builtin(model)?.with_overrides(&[format!("n={n}"), format!("list=\"{list}\""), "dt=0.01".into(), "temperature=0.01".into()])
 }
 
 /// Times `steps` steps of `engine` at `n` particles on a pool of `threads` threads.

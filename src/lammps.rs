@@ -38,7 +38,7 @@ use isomorph_core::integrator::IntegratorKind;
 use isomorph_core::io::write_file_atomically;
 use isomorph_core::kernel::{Lucy, WeightFunction};
 use isomorph_core::neighbourhood::Neighbourhood;
-use isomorph_core::scene::Scene;
+use isomorph_core::scene::{EngineKind, Scene};
 use isomorph_core::setfl::{LammpsSpline, Setfl};
 use isomorph_core::state::ParticleState;
 use isomorph_core::neighbour::ListKind;
@@ -133,6 +133,9 @@ pub struct ExportReport {
     /// Grid of the setfl file (embedded-atom models).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub setfl_grid: Option<SetflGridReport>,
+    /// `E - E_LAMMPS` that the isomorphism predicts for the scene's own engine: for a SPAM
+    /// Lucy scene `sum_i m_i^2 w(0)/2` (the self-interaction the pair form leaves out), else 0.
+    pub energy_offset: f64,
     /// Notes (e.g. the integrator LAMMPS uses instead of the scene's).
     pub notes: Vec<String>,
 }
@@ -389,6 +392,13 @@ fn export_d<const D: usize>(scene: &Scene, out_dir: &Path) -> Result<ExportRepor
     let potential = lammps_potential(scene)?;
     let (state, bx) = scene.initial_state::<D>()?;
     let types = distinct_masses(&state.masses);
+    let energy_offset = match scene.engine {
+        EngineKind::Spam => {
+            let spam = isomorph_md::twin::spam_model_for(&scene.model)?;
+            isomorph_md::twin::expected_energy_offset(&spam, &state.masses, D)?
+        }
+        EngineKind::Md => 0.0,
+    };
     let mut notes = Vec::new();
     if scene.integrator != IntegratorKind::VelocityVerlet {
         notes.push(format!(
@@ -536,6 +546,7 @@ fn export_d<const D: usize>(scene: &Scene, out_dir: &Path) -> Result<ExportRepor
         initial_range: pair.initial_range,
         setfl_grid: pair.grid,
         close_approach,
+        energy_offset,
         notes,
     })
 }

@@ -129,7 +129,6 @@ Examples:
         /// The built-in scene's name (`lucy`).
         name: String,
     },
-    /// Measure atom-steps per second of the engines on the Lucy fluid (2D, density 1, h = 3).
     /// Smooth-particle fields of one trajectory frame on a mesh: CSV, and a PNG map in 2D.
     #[command(long_about = "Average one frame of an extended-XYZ trajectory onto a regular mesh with Lucy's weight function (rho_R = sum m w, f_R = sum f m w / rho_R for the velocity components and the specific energy), write DIR/fields_K.csv (node coordinates, then rho, vx, vy, e) and, in 2D, DIR/fields_K_FIELD.png (a map of one field with a colour bar).\n\n\
 Examples:\n  isomorph fields out/trajectory.xyz --frame -1\n  isomorph fields out/trajectory.xyz --frame 3 --grid 64,32 --field e --out maps/")]
@@ -175,9 +174,10 @@ Exits with an error if any problem fails its tolerance.")]
         #[arg(long)]
         json: bool,
     },
+    /// Measure atom-steps per second of the engines (2D, triangular lattice at density 1, h = 3).
     #[command(long_about = "Measure atom-steps per second of the MD and SPAM engines on the built-in \
 scenes at the conditions LAMMPS is timed at (2D triangular lattice at number density 1, h = 3, \
-skin 0.3, dt = 0.01, velocity Verlet), after a warm-up, on thread pools of the given sizes.\n\n\
+skin 0.3, dt = 0.01, kT = 0.01, velocity Verlet), after a warm-up, on thread pools of the given sizes.\n\n\
 Models: lucy (MD pair potential / SPAM P = rho^2/2) and eam (MD embedded-atom / SPAM \
 P = rho^3 - rho^2). `--list half` times the serial half list (half the pair work).\n\n\
 Example:\n  isomorph bench --model lucy,eam --n 20000 --bench-threads 1,2")]

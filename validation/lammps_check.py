@@ -379,10 +379,12 @@ def statistics(iso: dict, lmp: dict, blocks: int, k: float) -> dict:
     return out
 
 
-def thermo_isomorph(summary: dict, start: int, steps: set[int]) -> dict:
+def thermo_isomorph(summary: dict, start: int, steps: set[int], offset: float) -> dict:
+    """isomorph's thermo at `steps` from `start` on; `offset` (the export's energy_offset, e.g.
+    sum m^2 w(0)/2 for a SPAM Lucy scene) is taken off the energy to compare with LAMMPS's."""
     rows = [t for t in summary["thermo"] if t["step"] >= start and t["step"] in steps]
     return {"step": np.array([t["step"] for t in rows]),
-            "energy": np.array([t["total"] for t in rows]),
+            "energy": np.array([t["total"] - offset for t in rows]),
             "temperature": np.array([t["temperature"] for t in rows]),
             "pressure": np.array([t["pressure"] for t in rows])}
 
@@ -567,7 +569,7 @@ def check(args) -> dict:
     pos_max = max(early["max"][k] for k in upto)
     vel_max = max(early["vmax"][k] for k in upto)
     th0 = read_lammps_log(out / "lammps-early" / "log.lammps")
-    pe0_ours = sum_early["thermo"][0]["potential"]
+    pe0_ours = sum_early["thermo"][0]["potential"] - float(exp_early.get("energy_offset", 0.0))
     pe0_lmp = float(th0["PotEng"][0])
     # LAMMPS's own temp at step 0 against isomorph's, converted (D N - D dof).
     t_conv = float(th0["Temp"][0]) * (dim * n - dim) / (dim * n)
@@ -597,7 +599,8 @@ def check(args) -> dict:
     k = t_quantile(1.0 - 0.0027 / 2.0, args.blocks - 1)
     lmp_table = read_lammps_log(out / "lammps-long" / "log.lammps")
     # isomorph also samples at frame steps: compare the steps both codes sampled.
-    iso_th = thermo_isomorph(sum_long, equilibrate, set(int(x) for x in lmp_table["Step"]))
+    offset = float(exp_long.get("energy_offset", 0.0))
+    iso_th = thermo_isomorph(sum_long, equilibrate, set(int(x) for x in lmp_table["Step"]), offset)
     lmp_th = thermo_lammps(lmp_table, equilibrate, n, dim)
     stats = statistics(iso_th, lmp_th, args.blocks, k)
     r_max = args.r_max or min(5.0, 0.49 * float(min(lengths[a] for a in range(dim) if periodic[a])) if any(periodic) else 5.0)
@@ -672,6 +675,7 @@ def check(args) -> dict:
             "max": float(per_particle.max()), "median": float(np.median(per_particle)),
             "p99": float(np.quantile(per_particle, 0.99))},
         "largest_force": float(mag.max()),
+        "energy_offset": float(exp_long.get("energy_offset", 0.0)),
         "potential_energy_t0": {"isomorph": pe0_ours, "lammps": pe0_lmp,
                                 "relative_difference": abs(pe0_lmp - pe0_ours) / max(abs(pe0_ours), 1e-300)},
         "temperature_t0": {"isomorph": sum_early["thermo"][0]["temperature"], "lammps_temp": float(th0["Temp"][0]),
