@@ -101,6 +101,7 @@ const DISSIPATIVE_FIELDS: &[(&str, &str)] = &[
     ("conduction", "heat conduction"),
     ("heat_conduction", "heat conduction"),
     ("kappa", "heat conduction"),
+    ("damping", "velocity damping"),
 ];
 
 /// What `export-lammps` wrote.
@@ -180,12 +181,24 @@ fn refuse(reason: impl Into<String>) -> CoreError {
 /// The potential LAMMPS can run for a scene, or a refusal that says why.
 fn lammps_potential(scene: &Scene) -> Result<Potential> {
     if let Some(model) = scene.model.as_object() {
-        for (field, what) in DISSIPATIVE_FIELDS {
-            if model.contains_key(*field) {
-                return Err(refuse(format!(
-                    "a Hamiltonian model; this one has {what} (`model.{field}`), which dissipates energy, so the SPAM scene has no MD twin (physics.md 3.5 (ii)) and no LAMMPS pair style reproduces it. Remove `model.{field}` to export its inviscid twin"
-                )));
-            }
+        // Dissipative terms first: they are the reason a SPAM scene has no MD twin. A term
+        // given as `null` is off.
+        let present: Vec<(&str, &str)> = DISSIPATIVE_FIELDS
+            .iter()
+            .copied()
+            .filter(|(field, _)| model.get(*field).is_some_and(|v| !v.is_null()))
+            .collect();
+        if let Some((field, what)) = present.first() {
+            let all: Vec<String> = present.iter().map(|(f, _)| format!("`model.{f}`")).collect();
+            return Err(refuse(format!(
+                "a Hamiltonian model; this one has {what} ({}), which dissipates energy, so the SPAM scene has no MD twin (physics.md 3.5 (ii)) and no LAMMPS pair style reproduces it. Remove `model.{field}` (and any other dissipative term) to export its inviscid twin",
+                all.join(", ")
+            )));
+        }
+        if isomorph_spam::continuum_model::is_continuum(&scene.model) {
+            return Err(refuse(
+                "a barotropic model; this one is `kind: continuum` (an energy equation with P(rho, e), heat, gravity or image walls), which has no MD twin: the isomorphism needs P = P(rho) (physics.md 3.5 (i)). Use `kind: barotropic` (or an MD model) to export",
+            ));
         }
     }
     let model = isomorph_md::twin::md_model_for(&scene.model)?;
@@ -1194,8 +1207,9 @@ fn input_script<const D: usize>(scene: &Scene, bx: &SimulationBox<D>, pair: &Pai
     let frames = if scene.output.every > 0 { scene.output.every } else { scene.steps.max(1) };
     let _ = writeln!(
         out,
-        "\n# LAMMPS's temp uses D N - D degrees of freedom (isomorph's D N); press is (2 KE + virial)/(D V) in both.\n\
-         compute pe_atom all pe/atom\nthermo_style custom step temp pe ke etotal press\nthermo_modify norm no format float %20.15g\nthermo {every}\n\
+        "\n# LAMMPS's temp uses D N - D degrees of freedom (isomorph's D N); press is (2 KE + virial)/(D V) in both,\n\
+         # V the box's volume (shrink-wrapped along open axes here, the scene's box in isomorph).\n\
+         compute pe_atom all pe/atom\nthermo_style custom step temp pe ke etotal press vol\nthermo_modify norm no format float %20.15g\nthermo {every}\n\
          dump frames all custom {frames} dump.lammpstrj id type x y z vx vy vz fx fy fz c_pe_atom\n\
          dump_modify frames format float %20.15g sort id\n\nrun {}",
         scene.steps

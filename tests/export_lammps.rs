@@ -87,6 +87,7 @@ fn lucy_deck_has_exact_state_and_analytic_table() {
         assert!(dir.join(f).exists(), "{f} missing");
     }
     assert_eq!(report.pair_style, format!("table linear {TABLE_POINTS}"));
+    assert_eq!(report.energy_offset, 0.0, "MD Lucy: LAMMPS's pair energy is ours");
     assert!(report.interpolation_error_bound > 0.0 && report.interpolation_error_bound <= 1e-8, "{report:?}");
     let close = report.close_approach.as_ref().expect("the Lucy table states its close-approach limit");
     assert!(close.resolved_from < 0.05, "{close:?}");
@@ -216,9 +217,20 @@ fn spam_barotropic_scene_exports_its_eam_twin() {
     );
     let report = export_lammps(&twin, &spam).expect("spam export");
     assert_eq!(report.pair_style, "eam/alloy");
+    assert_eq!(report.energy_offset, 0.0, "an embedded-atom twin has the SPAM energy term by term");
     let (a, b) = (Setfl::read(md.join(SETFL_FILE)).expect("md"), Setfl::read(spam.join(SETFL_FILE)).expect("spam"));
     assert_eq!((a.embedding, a.density, a.r_phi), (b.embedding, b.density, b.r_phi), "one Hamiltonian, one file");
     assert_eq!(read(&md, "atoms.data"), read(&spam, "atoms.data"));
+}
+
+#[test]
+fn spam_lucy_scene_states_its_energy_offset() {
+    let dir = fresh_dir("spam-lucy");
+    let report = export_lammps(&scene("lucy", &["n=300", "engine=spam"]), &dir).expect("export");
+    let w0 = Lucy::new(2, 3.0).expect("kernel").value(0.0);
+    let expected = 0.5 * w0 * report.n_particles as f64;
+    assert!((report.energy_offset - expected).abs() <= 1e-12 * expected, "{} vs {expected}", report.energy_offset);
+    assert!(read(&dir, "in.isomorph").contains("pair_style table linear"));
 }
 
 #[test]
@@ -328,6 +340,18 @@ fn refusals_say_why() {
         (
             scene("lucy", &["engine=spam", r#"model={"kind":"lucy","h":3.0,"conductivity":1.0}"#]),
             &["heat conduction", "no MD twin"],
+        ),
+        (
+            Scene::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/continuum/viscous_conducting.json"))
+                .expect("continuum scene"),
+            &["viscosity", "`model.viscosity`, `model.conduction`", "no MD twin"],
+        ),
+        (
+            Scene::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/continuum/viscous_conducting.json"))
+                .expect("continuum scene")
+                .with_overrides(&["model.viscosity=null".into(), "model.conduction=null".into()])
+                .expect("inviscid continuum"),
+            &["kind: continuum", "P(rho, e)", "no MD twin"],
         ),
     ];
     for (k, (scene, needles)) in cases.into_iter().enumerate() {

@@ -389,13 +389,17 @@ def thermo_isomorph(summary: dict, start: int, steps: set[int], offset: float) -
             "pressure": np.array([t["pressure"] for t in rows])}
 
 
-def thermo_lammps(table: dict, start: int, n: int, dim: int) -> dict:
+def thermo_lammps(table: dict, start: int, n: int, dim: int, volume: float) -> dict:
     keep = table["Step"] >= start
     ke = table["KinEng"][keep]
     # isomorph's temperature: 2 KE/(D N) (LAMMPS's temp divides by D N - D). Pressure is
-    # (2 KE + virial)/(D V) in both, KE with the centre-of-mass part: compared as printed.
+    # (2 KE + virial)/(D V) in both, KE with the centre-of-mass part, but V is LAMMPS's box
+    # (shrink-wrapped along open axes) against the scene's box: rescaled to the scene's V.
+    press = table["Press"][keep]
+    if "Volume" in table:
+        press = press * table["Volume"][keep] / volume
     return {"step": table["Step"][keep].astype(int), "energy": table["TotEng"][keep],
-            "temperature": 2.0 * ke / (dim * n), "pressure": table["Press"][keep],
+            "temperature": 2.0 * ke / (dim * n), "pressure": press,
             "lammps_temp": table["Temp"][keep]}
 
 
@@ -601,7 +605,8 @@ def check(args) -> dict:
     # isomorph also samples at frame steps: compare the steps both codes sampled.
     offset = float(exp_long.get("energy_offset", 0.0))
     iso_th = thermo_isomorph(sum_long, equilibrate, set(int(x) for x in lmp_table["Step"]), offset)
-    lmp_th = thermo_lammps(lmp_table, equilibrate, n, dim)
+    volume = float(np.prod(lengths))
+    lmp_th = thermo_lammps(lmp_table, equilibrate, n, dim, volume)
     stats = statistics(iso_th, lmp_th, args.blocks, k)
     r_max = args.r_max or min(5.0, 0.49 * float(min(lengths[a] for a in range(dim) if periodic[a])) if any(periodic) else 5.0)
     edges = np.linspace(0.0, r_max, args.bins + 1)
@@ -623,7 +628,7 @@ def check(args) -> dict:
     thermo_plot = {"isomorph": iso_th, "lammps": lmp_th}
     mpi = None
     if mpi_dir is not None:
-        mpi_th = thermo_lammps(read_lammps_log(mpi_dir / "log.lammps"), equilibrate, n, dim)
+        mpi_th = thermo_lammps(read_lammps_log(mpi_dir / "log.lammps"), equilibrate, n, dim, volume)
         mpi_stats = statistics(mpi_th, lmp_th, args.blocks, k)
         for v in mpi_stats.values():  # relabel: "isomorph" is the K-rank run here
             v[f"lammps_np{args.ranks_check}"] = v.pop("isomorph")

@@ -117,6 +117,19 @@ def test_spam_scene_against_lammps_eam_twin(binary):
     assert code == 0
 
 
+def test_any_scene_file_spam_lucy_in_3d(binary):
+    """A scene file: the 3D SPAM Lucy fluid of tests/scenes, against LAMMPS's pair table of its
+    MD twin; E_SPAM - E_MD = sum m^2 w(0)/2 is taken off before comparing energies."""
+    _, report = run_check(binary, str(ROOT / "tests" / "scenes" / "good" / "spam_3d.json"),
+                          "--steps", "600", "--set", "lattice.jitter=0.05", "--blocks", "4", "--frames", "12")
+    assert report["dimension"] == 3 and report["engine"].startswith("SPAM")
+    w0 = 105.0 / (16.0 * math.pi * 27.0)
+    assert abs(report["energy_offset"] - 0.5 * w0 * report["n_particles"]) < 1e-9
+    assert report["potential_energy_t0"]["relative_difference"] < 1e-8
+    assert report["checks"]["forces"] and report["checks"]["positions"], report["checks"]
+    assert report["statistics"]["energy"]["agree"], report["statistics"]["energy"]
+
+
 def test_two_masses_and_core_potential(binary, tmp_path):
     """One eam/alloy element per mass (F_a = m_a e, f_a = m_a w) and the core potential in
     r*phi: forces and the first 100 steps against LAMMPS."""
@@ -166,6 +179,11 @@ def test_refused_scene_fails_with_reason(binary, tmp_path):
     code, report = run_check(binary, str(path), out="refused")
     assert code == 2 and report["passed"] is False
     assert "no MD twin" in report["refused"]
+    # The project's own viscous, conducting SPAM scene.
+    viscous = ROOT / "tests" / "scenes" / "continuum" / "viscous_conducting.json"
+    r = subprocess.run([str(binary), "export-lammps", str(viscous), "--out", str(out)], capture_output=True, text=True)
+    assert r.returncode != 0 and "viscosity" in r.stderr and "no MD twin" in r.stderr, r.stderr
+    assert not (out / "in.isomorph").exists()
     # The density-gradient energy has no eam/alloy form either.
     scene["model"] = {"kind": "barotropic", "h": 3.0, "eos": {"kind": "cubic", "rho0": 1.0}, "gradient": {"c": 0.5}}
     path.write_text(json.dumps(scene))

@@ -919,15 +919,14 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
         true
     }
 
-    fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {
-        self.neighbourhood.end_of_step(state)
+    /// The box and list: the trait's provided methods apply the walls right after each
+    /// drift (so forces, and wall images, are computed with every particle inside) and wrap
+    /// and rebuild at the end of each step.
+    fn neighbourhood(&self) -> Option<&Neighbourhood<D>> {
+        Some(&self.neighbourhood)
     }
 
-    fn neighbour_builds(&self) -> u64 {
-        self.neighbourhood.list.builds()
-    }
-
-    fn neighbour_entries(&self) -> usize {
-        self.neighbourhood.list.len()
+    fn neighbourhood_mut(&mut self) -> Option<&mut Neighbourhood<D>> {
+        Some(&mut self.neighbourhood)
     }
 }
