@@ -188,11 +188,19 @@ fn lammps_potential(scene: &Scene) -> Result<Potential> {
             .copied()
             .filter(|(field, _)| model.get(*field).is_some_and(|v| !v.is_null()))
             .collect();
-        if let Some((field, what)) = present.first() {
-            let all: Vec<String> = present.iter().map(|(f, _)| format!("`model.{f}`")).collect();
+        if !present.is_empty() {
+            let fields: Vec<String> = present.iter().map(|(f, _)| format!("`model.{f}`")).collect();
+            let mut whats: Vec<&str> = Vec::new();
+            for (_, w) in &present {
+                if !whats.contains(w) {
+                    whats.push(w);
+                }
+            }
             return Err(refuse(format!(
-                "a Hamiltonian model; this one has {what} ({}), which dissipates energy, so the SPAM scene has no MD twin (physics.md 3.5 (ii)) and no LAMMPS pair style reproduces it. Remove `model.{field}` (and any other dissipative term) to export its inviscid twin",
-                all.join(", ")
+                "a Hamiltonian model; this one has {} ({}): dissipation, so the SPAM scene has no MD twin (physics.md 3.5 (ii)) and no LAMMPS pair style reproduces it. Remove {} to export the inviscid twin",
+                whats.join(" and "),
+                fields.join(", "),
+                if fields.len() == 1 { "it" } else { "them" }
             )));
         }
         if isomorph_spam::continuum_model::is_continuum(&scene.model) {
