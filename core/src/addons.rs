@@ -23,10 +23,10 @@
 
 use crate::error::{CoreError, Result};
 use crate::kernel::WeightFunction;
+use crate::pair_terms::{VectorScalar, sum_pair_terms};
 use crate::neighbour::{ListKind, NeighbourList};
 use crate::pairs::{ordered_sum, sum_pair_scalars, sum_pair_vectors};
 use crate::vector::Vector;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// The `"core"` object of a model: `{"eps": ..., "sigma": ...}`.
@@ -334,13 +334,10 @@ fn compute_gradients<const D: usize, K: WeightFunction>(
     }
 }
 
-const CHUNK: usize = 256;
-
 /// `out[i] = sum_j v(i, j, x_i - x_j, r^2)` for a pair vector `v` that need not be along the
-/// displacement, and `virial[i] = sum_j (x_i - x_j) . v / 2`. For a half list each pair is
-/// evaluated both ways (`v(i, j, d)` to `i`, `v(j, i, -d)` to `j`), so `v` needs no symmetry.
-/// Row order is fixed and a full list runs in parallel with the same bits on any number of
-/// threads.
+/// displacement, and `virial[i] = sum_j (x_i - x_j) . v / 2`: the shared general pair loop
+/// ([`crate::pair_terms::sum_pair_terms`]) summing the vector and its virial together. For a
+/// half list each pair is evaluated both ways, so `v` needs no symmetry.
 fn sum_pair_general<const D: usize, S>(
     list: &NeighbourList<D>,
     positions: &[Vector<D>],
@@ -350,55 +347,18 @@ fn sum_pair_general<const D: usize, S>(
 ) where
     S: Fn(usize, usize, &Vector<D>, f64) -> Vector<D> + Sync,
 {
-    let shifts = list.shift_table();
-    match list.kind() {
-        ListKind::Full => {
-            out.par_chunks_mut(CHUNK).zip(virial.par_chunks_mut(CHUNK)).enumerate().for_each(
-                |(chunk, (out, virial))| {
-                    let first = chunk * CHUNK;
-                    for (k, (acc_out, vir_out)) in out.iter_mut().zip(virial.iter_mut()).enumerate() {
-                        let i = first + k;
-                        let xi = positions[i];
-                        let (js, ss) = list.entries(i);
-                        let mut acc = Vector::<D>::zeros();
-                        let mut vir = 0.0;
-                        for (&j, &s) in js.iter().zip(ss) {
-                            let j = j as usize;
-                            let d = (xi - positions[j]) + shifts[s as usize];
-                            let r2 = d.norm_squared();
-                            let f = vector(i, j, &d, r2);
-                            acc += f;
-                            vir += d.dot(&f);
-                        }
-                        *acc_out = acc;
-                        *vir_out = 0.5 * vir;
-                    }
-                },
-            );
-        }
-        ListKind::Half => {
-            out.fill(Vector::<D>::zeros());
-            virial.fill(0.0);
-            for i in 0..positions.len() {
-                let xi = positions[i];
-                let (js, ss) = list.entries(i);
-                let mut acc = Vector::<D>::zeros();
-                let mut vir = 0.0;
-                for (&j, &s) in js.iter().zip(ss) {
-                    let j = j as usize;
-                    let d = (xi - positions[j]) + shifts[s as usize];
-                    let r2 = d.norm_squared();
-                    let f = vector(i, j, &d, r2);
-                    acc += f;
-                    vir += d.dot(&f);
-                    let back = -d;
-                    let fj = vector(j, i, &back, r2);
-                    out[j] += fj;
-                    virial[j] += 0.5 * back.dot(&fj);
-                }
-                out[i] += acc;
-                virial[i] += 0.5 * vir;
-            }
-        }
+    let mut sums = vec![VectorScalar { vector: Vector::<D>::zeros(), scalar: 0.0 }; positions.len()];
+    sum_pair_terms(
+        list,
+        positions,
+        |i, j, d, r2| {
+            let f = vector(i, j, d, r2);
+            VectorScalar { vector: f, scalar: 0.5 * d.dot(&f) }
+        },
+        &mut sums,
+    );
+    for ((o, v), s) in out.iter_mut().zip(virial.iter_mut()).zip(&sums) {
+        *o = s.vector;
+        *v = s.scalar;
     }
 }
