@@ -31,7 +31,8 @@ def lammps_bench(style, n, threads):
     cmd = [sys.executable, os.path.join(HERE, "lammps_bench.py"), "--style", style, "--n", str(n),
            "--repeat", "3", "--target-seconds", "4", "--threads", str(threads)]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    return json.loads(out.strip().splitlines()[-1])
+    # One JSON object, possibly indented over several lines.
+    return json.loads(out[out.index("{"):])
 
 
 def main():
