@@ -238,6 +238,23 @@ pub fn sum_pair_scalars<const D: usize, S>(
     }
 }
 
+/// The smooth-particle density `rho_i = sum_j m_j w(r_ij)`, the self term `m_i w(0)`
+/// included, into `out`: the one density summation both SPAM engines use.
+pub fn density_sum<const D: usize, K: crate::kernel::WeightFunction>(
+    list: &NeighbourList<D>,
+    positions: &[Vector<D>],
+    masses: &[f64],
+    kernel: &K,
+    out: &mut Vec<f64>,
+) {
+    out.resize(positions.len(), 0.0);
+    sum_pair_scalars(list, positions, |_, j, r2| masses[j] * kernel.value_r2(r2), out);
+    let w0 = kernel.value(0.0);
+    for (rho, m) in out.iter_mut().zip(masses) {
+        *rho += m * w0;
+    }
+}
+
 /// Sums a slice in index order: the serial reduction that keeps totals independent of the
 /// number of threads.
 pub fn ordered_sum(values: &[f64]) -> f64 {

@@ -6,7 +6,7 @@ use isomorph_core::addons::AddOns;
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates};
 use isomorph_core::kernel::WeightFunction;
 use isomorph_core::neighbourhood::Neighbourhood;
-use isomorph_core::pairs::{ordered_sum, sum_pair_scalars, sum_pair_vectors};
+use isomorph_core::pairs::{density_sum, ordered_sum, sum_pair_vectors};
 use isomorph_core::state::ParticleState;
 use isomorph_core::{CoreError, Result};
 
@@ -80,18 +80,7 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> SpamEngine<D, E, K> 
     /// `rho_i = sum_j m_j w(r_ij)`, self term included, written to `state.density`.
     pub fn compute_density(&mut self, state: &mut ParticleState<D>) -> Result<()> {
         self.neighbourhood.prepare(state)?;
-        let masses = &state.masses;
-        let kernel = &self.kernel;
-        sum_pair_scalars(
-            &self.neighbourhood.list,
-            &state.positions,
-            |_, j, r2| masses[j] * kernel.value_r2(r2),
-            &mut state.density,
-        );
-        let w0 = kernel.value(0.0);
-        for (rho, m) in state.density.iter_mut().zip(masses) {
-            *rho += m * w0;
-        }
+        density_sum(&self.neighbourhood.list, &state.positions, &state.masses, &self.kernel, &mut state.density);
         Ok(())
     }
 }
