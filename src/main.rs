@@ -20,7 +20,7 @@ use std::process::ExitCode;
 molecular dynamics (MD) with one shared kernel, neighbour search, integrators, boxes and file \
 formats, so that their trajectory isomorphisms can be shown and measured.\n\n\
 The Lucy fluid: SPAM with P = rho^2/2 moves exactly like MD with the pair potential \
-phi = m^2 w(r). With m = 1 the two engines agree bit for bit.\n\n\
+phi = m^2 w(r); the two engines agree bit for bit, for any masses.\n\n\
 Start with:\n  isomorph compare lucy            # both twins on the built-in scene\n  \
 isomorph scene lucy > my.json     # the built-in scene as a file to edit\n  \
 isomorph run my.json --out out/   # run any scene, trajectory in out/",
