@@ -2,9 +2,9 @@
 //! regular mesh ([`isomorph_core::fields`]), written as CSV and, in 2D, drawn as a PNG map
 //! with a colour bar.
 
-use crate::plot::register_font;
+use crate::plot::{plot_error, register_font};
 use isomorph_core::fields::{FieldGrid, smooth_fields};
-use isomorph_core::io::{AtomicFile, parse_extxyz, write_file_atomically};
+use isomorph_core::io::{parse_extxyz, write_file_atomically};
 use isomorph_core::kernel::Lucy;
 use isomorph_core::{CoreError, Result};
 use plotters::prelude::*;
@@ -121,10 +121,6 @@ fn fields_d<const D: usize>(trajectory: &Path, out_dir: &Path, options: &FieldsO
     Ok(FieldsReport { frame: k, frames: frames.len(), grid: counts.to_vec(), fields: grid.names.clone(), range, files })
 }
 
-fn plot_error(e: impl std::fmt::Display) -> CoreError {
-    CoreError::invalid("plot", format!("a drawable plot ({e})"))
-}
-
 /// A perceptually ordered blue-to-yellow colour map (viridis-like, five stops).
 fn colour(t: f64) -> RGBColor {
     const STOPS: [(f64, f64, f64); 5] =
@@ -209,17 +205,7 @@ pub fn field_map<const D: usize>(grid: &FieldGrid<D>, field: &str, path: &Path, 
             .map_err(plot_error)?;
         root.present().map_err(plot_error)?;
     }
-    let mut png_bytes = Vec::new();
-    {
-        let mut encoder = png::Encoder::new(&mut png_bytes, w, h);
-        encoder.set_color(png::ColorType::Rgb);
-        encoder.set_depth(png::BitDepth::Eight);
-        let mut writer = encoder.write_header().map_err(plot_error)?;
-        writer.write_image_data(&buffer).map_err(plot_error)?;
-    }
-    let mut file = AtomicFile::create(path)?;
-    file.write_bytes(&png_bytes)?;
-    file.commit()
+    crate::plot::write_png(path, &buffer, w, h)
 }
 
 #[cfg(test)]

@@ -30,7 +30,7 @@ pub struct Series {
     pub points: bool,
 }
 
-fn plot_error(e: impl std::fmt::Display) -> CoreError {
+pub(crate) fn plot_error(e: impl std::fmt::Display) -> CoreError {
     CoreError::invalid("plot", format!("a drawable plot ({e})"))
 }
 
@@ -102,13 +102,18 @@ pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series:
             .map_err(plot_error)?;
         root.present().map_err(plot_error)?;
     }
+    write_png(path, &buffer, w, h)
+}
+
+/// Encodes an RGB buffer of `w x h` pixels as PNG and writes it atomically to `path`.
+pub fn write_png(path: &Path, rgb: &[u8], w: u32, h: u32) -> Result<()> {
     let mut png_bytes = Vec::new();
     {
         let mut encoder = png::Encoder::new(&mut png_bytes, w, h);
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
         let mut writer = encoder.write_header().map_err(plot_error)?;
-        writer.write_image_data(&buffer).map_err(plot_error)?;
+        writer.write_image_data(rgb).map_err(plot_error)?;
     }
     let mut file = AtomicFile::create(path)?;
     file.write_bytes(&png_bytes)?;
