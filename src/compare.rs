@@ -160,6 +160,7 @@ pub struct CompareOptions {
 
 /// Runs the SPAM and MD twins of `scene` (its `engine` field is ignored: both run).
 pub fn compare_twins(scene: &Scene, options: &CompareOptions, progress: &mut dyn FnMut(u64)) -> Result<CompareReport> {
+    scene.require_single_stage("compare")?;
     crate::with_dimension!(scene.dimension, compare_d(scene, options, progress))
 }
 

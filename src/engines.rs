@@ -46,6 +46,26 @@ fn kernel(dimension: usize, h: f64) -> Result<Lucy> {
 /// for a SPAM `barotropic` model is its embedded-atom twin, a SPAM engine for an MD `eam`
 /// model is its barotropic twin, so one scene drives both engines.
 pub fn build_engine<const D: usize>(scene: &Scene, kind: EngineKind, bx: &SimulationBox<D>) -> Result<Engine<D>> {
+    build_engine_for(scene, kind, bx, Start::Fresh)
+}
+
+/// Whether an engine starts a run or takes over a state from an earlier stage.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Start {
+    /// The scene's initial state: the model's initial conditions (a continuum model's
+    /// `initial_temperature`) apply.
+    Fresh,
+    /// A state an earlier stage left: it is taken as it is (specific energies included).
+    Continuing,
+}
+
+/// [`build_engine`] for a stage that starts as `start` says.
+pub fn build_engine_for<const D: usize>(
+    scene: &Scene,
+    kind: EngineKind,
+    bx: &SimulationBox<D>,
+    start: Start,
+) -> Result<Engine<D>> {
     match kind {
         EngineKind::Md => {
             let model = isomorph_md::twin::md_model_for(&scene.model)?;
@@ -66,9 +86,18 @@ pub fn build_engine<const D: usize>(scene: &Scene, kind: EngineKind, bx: &Simula
         EngineKind::Spam => {
             // Non-barotropic SPAM (energy equation, viscosity, conduction, gravity): spam::continuum.
             if isomorph_spam::continuum_model::is_continuum(&scene.model) {
-                let model = isomorph_spam::continuum_model::ContinuumModel::from_value(&scene.model)?;
+                let mut model = isomorph_spam::continuum_model::ContinuumModel::from_value(&scene.model)?;
+                let from_lattice = match start {
+                    Start::Fresh => scene.lattice.is_some(),
+                    Start::Continuing => {
+                        // The specific energies are the earlier stage's.
+                        model.initial_temperature = None;
+                        model.initial_specific_energy = None;
+                        false
+                    }
+                };
                 let hood = neighbourhood(scene, bx, model.h)?;
-                let engine = model.build::<D>(hood, &scene.base_dir, Some(scene.dt), scene.lattice.is_some())?;
+                let engine = model.build::<D>(hood, &scene.base_dir, Some(scene.dt), from_lattice)?;
                 let description = engine.describe();
                 return Ok(Engine { dynamics: Box::new(engine), description, kind });
             }

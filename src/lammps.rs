@@ -160,6 +160,7 @@ pub struct SetflGridReport {
 
 /// Writes the deck for `scene` into `out_dir`.
 pub fn export_lammps(scene: &Scene, out_dir: &Path) -> Result<ExportReport> {
+    scene.require_single_stage("export-lammps")?;
     crate::with_dimension!(scene.dimension, export_d(scene, out_dir))
 }
 

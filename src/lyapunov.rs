@@ -62,6 +62,7 @@ pub struct LyapunovReport {
 
 /// Measures the largest Lyapunov exponent of `scene` with its engine and integrator.
 pub fn lyapunov(scene: &Scene, options: &LyapunovOptions, progress: &mut dyn FnMut(u64)) -> Result<LyapunovReport> {
+    scene.require_single_stage("lyapunov")?;
     crate::with_dimension!(scene.dimension, lyapunov_d(scene, options, progress))
 }
 

@@ -40,8 +40,15 @@ enum Command {
     #[command(long_about = "Run a scene file with the engine it names (md or spam).\n\n\
 Writes into DIR: trajectory.xyz (extended XYZ, full precision, readable by ASE and OVITO) \
 and/or trajectory.lammpstrj (LAMMPS text dump), final.xyz (restartable: use it as a scene's \
-initial_state), and summary.json (energies, temperature, pressure over time). Files appear \
-only when the run completes; a failed run leaves none half-written.")]
+initial_state), and summary.json (energies, temperature, pressure over time, per stage). Files \
+appear only when the run completes; a failed run leaves none half-written.\n\n\
+A scene may be a list of `stages` run one after the other on one state, each the top-level \
+scene with its own steps and, optionally, dt, integrator, boundaries and a merge patch on the \
+model (null switches a term off), e.g. settle with a drag and periodic sides, then release:\n  \
+\"stages\": [{\"name\": \"settle\", \"steps\": 4000, \"model\": {\"damping\": {\"time\": 10}}},\n             \
+{\"name\": \"release\", \"steps\": 8000, \"boundaries\": [\"open\", \"reflecting\"]}]\n\
+Every stage's engine is built (and checked) before the first step; the energy drift is checked \
+in the stages that conserve energy.")]
     Run {
         /// The scene (JSON).
         scene: PathBuf,
@@ -209,8 +216,9 @@ Example:\n  isomorph bench --model lucy,eam --n 20000 --bench-threads 1,2")]
 #[derive(Args, Debug)]
 struct Overrides {
     /// Override a scene field: KEY=VALUE, KEY a dotted path (model.h, output.every) or one
-    /// of n, h, skin, list, every; also mass, dt, steps, temperature, seed, integrator.
-    /// VALUE is JSON (a string needs no quotes). Repeatable.
+    /// of n, h, skin, list, every; also mass, dt, steps, temperature, seed, integrator; a
+    /// stage's field by its index (stages.0.steps, stages.1.model.damping). VALUE is JSON (a
+    /// string needs no quotes). Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
 }
@@ -259,8 +267,19 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             } else {
                 let first = summary.thermo.first().copied().unwrap_or_default();
                 let last = summary.thermo.last().copied().unwrap_or_default();
-                println!("{} ({} particles, {}D), {} steps of dt = {} with {}", summary.engine, summary.n_particles, summary.dimension, summary.steps, summary.dt, summary.integrator);
-                println!("  total energy {:.12} -> {:.12} (largest relative drift {:.2e})", first.total, last.total, summary.max_relative_energy_drift);
+                if summary.stages.len() > 1 {
+                    println!("{} particles, {}D, {} steps in {} stages", summary.n_particles, summary.dimension, summary.steps, summary.stages.len());
+                    for stage in &summary.stages {
+                        let (a, b) = (stage.thermo.first().copied().unwrap_or_default(), stage.thermo.last().copied().unwrap_or_default());
+                        let drift = if stage.conserves_energy { format!("largest relative drift {:.2e}", stage.max_relative_energy_drift) } else { "not conserved: damped".into() };
+                        println!("  {}: {} steps of dt = {} with {}, boundaries {}; {}", stage.name, stage.steps, stage.dt, stage.integrator, stage.boundaries.join(" "), stage.engine);
+                        println!("    total energy {:.12} -> {:.12} ({drift})", a.total, b.total);
+                    }
+                } else {
+                    println!("{} ({} particles, {}D), {} steps of dt = {} with {}", summary.engine, summary.n_particles, summary.dimension, summary.steps, summary.dt, summary.integrator);
+                }
+                let whole = if summary.stages.len() > 1 { "  whole run: " } else { "  " };
+                println!("{whole}total energy {:.12} -> {:.12} (largest relative drift {:.2e})", first.total, last.total, summary.max_relative_energy_drift);
                 println!("  temperature {:.6} -> {:.6}, pressure {:.6} -> {:.6}", first.temperature, last.temperature, first.pressure, last.pressure);
                 println!("  {:.3} s, {:.3e} atom-steps/s", summary.seconds, summary.atom_steps_per_second);
                 for f in &summary.files {

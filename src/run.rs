@@ -1,53 +1,93 @@
 //! `isomorph run`: one scene, one engine, trajectory and summary out.
 
-use crate::engines::build_engine;
+use crate::engines::{Start, build_engine_for};
 use isomorph_core::integrator::Integrator;
 use isomorph_core::io::{extxyz_frame, write_file_atomically};
 use isomorph_core::observables::Thermo;
-use isomorph_core::runner::{Output, RunConfig, TrajectoryFile, TrajectoryFormat, run};
+use isomorph_core::runner::{Output, RunConfig, TrajectoryFile, TrajectoryFormat, run_stage};
 use isomorph_core::scene::Scene;
 use isomorph_core::{CoreError, Result};
 use serde::Serialize;
 use std::path::Path;
+
+/// One stage of a run, as reported.
+#[derive(Clone, Debug, Serialize)]
+pub struct StageSummary {
+    /// The stage's name.
+    pub name: String,
+    /// Engine description.
+    pub engine: String,
+    /// Integrator.
+    pub integrator: String,
+    /// Boundaries, one per axis.
+    pub boundaries: Vec<String>,
+    /// Time step.
+    pub dt: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Whether the stage's dynamics conserve energy (its drift is checked only then).
+    pub conserves_energy: bool,
+    /// Largest relative drift of the total energy in this stage (0 when not conserved).
+    pub max_relative_energy_drift: f64,
+    /// Thermodynamic samples, the first at the stage's start.
+    pub thermo: Vec<Thermo>,
+    /// Wall-clock seconds of stepping.
+    pub seconds: f64,
+}
 
 /// What `isomorph run` reports (and writes as `summary.json`).
 #[derive(Clone, Debug, Serialize)]
 pub struct RunSummary {
     /// Scene name.
     pub scene: Option<String>,
-    /// Engine description.
+    /// Engine description (of the last stage).
     pub engine: String,
-    /// Integrator.
+    /// Integrator (of the last stage).
     pub integrator: String,
     /// Particles.
     pub n_particles: usize,
     /// Dimension.
     pub dimension: usize,
-    /// Time step.
+    /// Time step (of the last stage).
     pub dt: f64,
-    /// Steps taken.
+    /// Steps taken, over all stages.
     pub steps: u64,
-    /// Thermodynamic samples.
+    /// Thermodynamic samples of every stage, in order.
     pub thermo: Vec<Thermo>,
-    /// Largest relative drift of the total energy.
+    /// Largest relative drift of the total energy over the stages that conserve it.
     pub max_relative_energy_drift: f64,
     /// Wall-clock seconds of stepping.
     pub seconds: f64,
     /// Atom-steps per second.
     pub atom_steps_per_second: f64,
+    /// The stages (one for a scene without `stages`).
+    pub stages: Vec<StageSummary>,
     /// Files written.
     pub files: Vec<String>,
 }
 
-/// Runs `scene` and writes its outputs into `out_dir`; `progress` is told each step.
+/// Runs `scene` (every stage in turn, on one state) and writes its outputs into `out_dir`;
+/// `progress` is told the step count after each step.
 pub fn run_scene(scene: &Scene, out_dir: &Path, progress: &mut dyn FnMut(u64)) -> Result<RunSummary> {
     crate::with_dimension!(scene.dimension, run_scene_d(scene, out_dir, progress))
 }
 
 fn run_scene_d<const D: usize>(scene: &Scene, out_dir: &Path, progress: &mut dyn FnMut(u64)) -> Result<RunSummary> {
-    let (mut state, bx) = scene.initial_state::<D>()?;
-    let mut engine = build_engine::<D>(scene, scene.engine, &bx)?;
-    let mut integrator = Integrator::<D>::new(scene.integrator);
+    let stages = scene.resolved_stages()?;
+    let (mut state, first_box) = stages
+        .first()
+        .ok_or_else(|| CoreError::invalid("stages", "at least one stage, got an empty list"))?
+        .scene
+        .initial_state::<D>()?;
+    // Every stage's engine is built before the first step, so that a mistake in a late
+    // stage is reported at once rather than after the early ones have run.
+    let mut plan = Vec::with_capacity(stages.len());
+    for (k, stage) in stages.iter().enumerate() {
+        let bx = Scene::box_with_boundaries(&first_box, stage.scene.boundaries.as_deref()).map_err(|e| stage.locate(e))?;
+        let start = if k == 0 { Start::Fresh } else { Start::Continuing };
+        let engine = build_engine_for::<D>(&stage.scene, stage.scene.engine, &bx, start).map_err(|e| stage.locate(e))?;
+        plan.push((stage, bx, engine));
+    }
     std::fs::create_dir_all(out_dir).map_err(|e| CoreError::io(out_dir.display().to_string(), e))?;
     let mut outputs: Vec<Box<dyn Output<D>>> = Vec::new();
     let mut files = Vec::new();
@@ -56,34 +96,59 @@ fn run_scene_d<const D: usize>(scene: &Scene, out_dir: &Path, progress: &mut dyn
         outputs.push(Box::new(TrajectoryFile::create(out_dir, format, "X")?));
         files.push(out_dir.join(format.file_name()).display().to_string());
     }
-    let config = RunConfig {
-        dt: scene.dt,
-        steps: scene.steps,
-        frame_every: scene.output.every,
-        thermo_every: scene.output.thermo_every,
-        max_relative_energy_drift: scene.output.max_relative_energy_drift,
-    };
-    let report = run(engine.dynamics.as_mut(), &mut integrator, &mut state, &bx, &config, outputs, progress)?;
+    let mut summaries = Vec::with_capacity(plan.len());
+    let mut last_box = first_box.clone();
+    for (k, (stage, bx, mut engine)) in plan.into_iter().enumerate() {
+        // A boundary can change between stages: what was periodic is unwrapped as it is
+        // (positions stay in the box), and a particle outside a new wall is an error.
+        state.validate(&bx).map_err(|e| stage.locate(e))?;
+        let conserves_energy = engine.dynamics.conserves_energy();
+        let config = RunConfig {
+            dt: stage.scene.dt,
+            steps: stage.scene.steps,
+            frame_every: scene.output.every,
+            thermo_every: scene.output.thermo_every,
+            max_relative_energy_drift: conserves_energy.then_some(scene.output.max_relative_energy_drift),
+        };
+        let mut integrator = Integrator::<D>::new(stage.scene.integrator);
+        let report = run_stage(engine.dynamics.as_mut(), &mut integrator, &mut state, &bx, &config, &mut outputs, progress, k == 0)
+            .map_err(|e| stage.locate(e))?;
+        summaries.push(StageSummary {
+            name: stage.name.clone(),
+            engine: engine.description.clone(),
+            integrator: stage.scene.integrator.name().into(),
+            boundaries: bx.boundaries().iter().map(|b| format!("{b:?}").to_lowercase()).collect(),
+            dt: stage.scene.dt,
+            steps: stage.scene.steps,
+            conserves_energy,
+            max_relative_energy_drift: report.max_relative_energy_drift,
+            thermo: report.thermo,
+            seconds: report.seconds,
+        });
+        last_box = bx;
+    }
+    for out in outputs {
+        out.finish()?;
+    }
     // The final state, as a restartable initial state for another scene.
     let final_path = out_dir.join("final.xyz");
-    write_file_atomically(&final_path, &extxyz_frame(&state, &bx, "X"))?;
+    write_file_atomically(&final_path, &extxyz_frame(&state, &last_box, "X"))?;
     files.push(final_path.display().to_string());
+    let seconds: f64 = summaries.iter().map(|s| s.seconds).sum();
+    let last = summaries.last().ok_or_else(|| CoreError::invalid("stages", "at least one stage"))?;
     let summary = RunSummary {
         scene: scene.name.clone(),
-        engine: engine.description.clone(),
-        integrator: scene.integrator.name().into(),
+        engine: last.engine.clone(),
+        integrator: last.integrator.clone(),
         n_particles: state.len(),
         dimension: D,
-        dt: scene.dt,
+        dt: last.dt,
         steps: scene.steps,
-        thermo: report.thermo,
-        max_relative_energy_drift: report.max_relative_energy_drift,
-        seconds: report.seconds,
-        atom_steps_per_second: if report.seconds > 0.0 {
-            state.len() as f64 * scene.steps as f64 / report.seconds
-        } else {
-            0.0
-        },
+        thermo: summaries.iter().flat_map(|s| s.thermo.iter().cloned()).collect(),
+        max_relative_energy_drift: summaries.iter().map(|s| s.max_relative_energy_drift).fold(0.0, f64::max),
+        seconds,
+        atom_steps_per_second: if seconds > 0.0 { state.len() as f64 * scene.steps as f64 / seconds } else { 0.0 },
+        stages: summaries,
         files,
     };
     let summary_path = out_dir.join("summary.json");

@@ -35,7 +35,7 @@ fn nve(scene: &Scene, kind: EngineKind, integrator: IntegratorKind, dt: f64) -> 
         steps: (T_END / dt).round() as u64,
         frame_every: 0,
         thermo_every: 1,
-        max_relative_energy_drift: 0.5,
+        max_relative_energy_drift: Some(0.5),
     };
     let report =
         run(engine.dynamics.as_mut(), &mut integ, &mut state, &bx, &config, Vec::new(), &mut |_| {}).expect("run");

@@ -55,6 +55,12 @@ pub trait Dynamics<const D: usize> {
         false
     }
 
+    /// Whether the total energy of [`observe`](Dynamics::observe) is a constant of the
+    /// motion (false while a drag is on): runs check its drift only then.
+    fn conserves_energy(&self) -> bool {
+        true
+    }
+
     /// The box and neighbour list the engine holds, if it holds one. With it, the provided
     /// methods below apply walls, wrap and rebuild; an engine without one overrides them.
     fn neighbourhood(&self) -> Option<&Neighbourhood<D>> {

@@ -92,12 +92,13 @@ pub struct RunConfig {
     pub dt: f64,
     /// Steps to take.
     pub steps: u64,
-    /// Steps between frames (0: first and last only).
+    /// Steps between frames (0: first and last only), counted on `state.step`.
     pub frame_every: u64,
-    /// Steps between thermodynamic samples.
+    /// Steps between thermodynamic samples, counted on `state.step`.
     pub thermo_every: u64,
-    /// Allowed relative drift of the total energy before the run is stopped.
-    pub max_relative_energy_drift: f64,
+    /// Allowed relative drift of the total energy before the run is stopped; `None` for
+    /// dynamics that do not conserve energy (a damped stage), where drift is not an error.
+    pub max_relative_energy_drift: Option<f64>,
 }
 
 /// What a run produced besides its final state.
@@ -133,11 +134,34 @@ pub fn run<const D: usize>(
     mut outputs: Vec<Box<dyn Output<D>>>,
     progress: &mut dyn FnMut(u64),
 ) -> Result<RunReport> {
+    let report = run_stage(engine, integrator, state, bx, config, &mut outputs, progress, true)?;
+    for out in outputs {
+        out.finish()?;
+    }
+    Ok(report)
+}
+
+/// One stage of a run: like [`run`], but the outputs stay open for the next stage, and the
+/// starting frame is recorded only when `record_first` (the first stage). Energy drift is
+/// measured from this stage's start. `progress` is told `state.step` after each step.
+#[allow(clippy::too_many_arguments)]
+pub fn run_stage<const D: usize>(
+    engine: &mut (impl Dynamics<D> + ?Sized),
+    integrator: &mut Integrator<D>,
+    state: &mut ParticleState<D>,
+    bx: &SimulationBox<D>,
+    config: &RunConfig,
+    outputs: &mut [Box<dyn Output<D>>],
+    progress: &mut dyn FnMut(u64),
+    record_first: bool,
+) -> Result<RunReport> {
     let volume = bx.volume();
     let (first, _) = measure(engine, integrator, state, volume)?;
     check_finite(&first, state)?;
-    for out in &mut outputs {
-        out.record(state, bx, integrator.current_rates().map(|r| r.accelerations.as_slice()))?;
+    if record_first {
+        for out in outputs.iter_mut() {
+            out.record(state, bx, integrator.current_rates().map(|r| r.accelerations.as_slice()))?;
+        }
     }
     let scale = first.total.abs().max(first.kinetic + first.potential.abs()).max(f64::MIN_POSITIVE);
     let mut report = RunReport { thermo: vec![first], ..Default::default() };
@@ -145,35 +169,35 @@ pub fn run<const D: usize>(
     for k in 1..=config.steps {
         integrator.step(engine, state, config.dt)?;
         let last = k == config.steps;
-        let frame = last || (config.frame_every > 0 && k % config.frame_every == 0);
-        if last || k % config.thermo_every == 0 || frame {
+        let step = state.step;
+        let frame = last || (config.frame_every > 0 && step.is_multiple_of(config.frame_every));
+        if last || step.is_multiple_of(config.thermo_every) || frame {
             let (thermo, _) = measure(engine, integrator, state, volume)?;
             check_finite(&thermo, state)?;
             let drift = (thermo.total - first.total).abs() / scale;
-            report.max_relative_energy_drift = report.max_relative_energy_drift.max(drift);
-            if drift > config.max_relative_energy_drift {
-                return Err(CoreError::Unstable {
-                    step: state.step,
-                    time: state.time,
-                    reason: format!(
-                        "the total energy moved from {} to {} ({:.3e} of its scale, limit {}); reduce dt (now {}) or raise output.max_relative_energy_drift",
-                        first.total, thermo.total, drift, config.max_relative_energy_drift, config.dt
-                    ),
-                });
+            if let Some(limit) = config.max_relative_energy_drift {
+                report.max_relative_energy_drift = report.max_relative_energy_drift.max(drift);
+                if drift > limit {
+                    return Err(CoreError::Unstable {
+                        step: state.step,
+                        time: state.time,
+                        reason: format!(
+                            "the total energy moved from {} to {} ({:.3e} of its scale, limit {limit}); reduce dt (now {}) or raise output.max_relative_energy_drift",
+                            first.total, thermo.total, drift, config.dt
+                        ),
+                    });
+                }
             }
             report.thermo.push(thermo);
             if frame {
-                for out in &mut outputs {
+                for out in outputs.iter_mut() {
                     out.record(state, bx, integrator.current_rates().map(|r| r.accelerations.as_slice()))?;
                 }
             }
         }
-        progress(k);
+        progress(step);
     }
     report.seconds = start.elapsed().as_secs_f64();
-    for out in outputs {
-        out.finish()?;
-    }
     Ok(report)
 }
 

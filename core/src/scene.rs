@@ -189,8 +189,13 @@ pub struct Scene {
     pub integrator: IntegratorKind,
     /// Time step.
     pub dt: f64,
-    /// Number of steps.
+    /// Number of steps. With `stages` it may be left out; it is then their sum.
+    #[serde(default)]
     pub steps: u64,
+    /// Stages run one after the other on one state (see [`StageSpec`]); none: one stage,
+    /// the scene itself.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub stages: Vec<StageSpec>,
     /// Neighbour-list settings.
     #[serde(default)]
     pub neighbour: NeighbourSpec,
@@ -200,6 +205,94 @@ pub struct Scene {
     /// Where relative paths are resolved (the scene file's folder); not part of the file.
     #[serde(skip)]
     pub base_dir: PathBuf,
+}
+
+/// One stage of a scene: the top-level scene with the stage's fields replacing its own,
+/// run on the state the previous stage left.
+///
+/// ```json
+/// "stages": [
+///   {"name": "settle", "steps": 4000, "model": {"damping": {"time": 10}}},
+///   {"name": "release", "steps": 8000, "boundaries": ["open", "reflecting"]}
+/// ]
+/// ```
+///
+/// Each stage starts from the top-level scene, not from the stage before it: a field a
+/// stage leaves out has its top-level value. `model` is a JSON merge patch (RFC 7386) on
+/// the top-level model: its keys replace the model's, `null` removes one (switching that
+/// term off). The engine is built afresh for every stage (in the stage's box, with its
+/// time-step limits checked at the state it starts from); the state, and the time and
+/// step count, carry on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StageSpec {
+    /// A short name for reports (default `stage K`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Number of steps.
+    pub steps: u64,
+    /// Time step (default: the scene's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt: Option<f64>,
+    /// Integrator (default: the scene's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub integrator: Option<IntegratorKind>,
+    /// One boundary per axis (default: the scene's); the box keeps its corner and lengths.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boundaries: Option<Vec<Boundary>>,
+    /// A merge patch on the scene's model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<serde_json::Value>,
+}
+
+/// A stage resolved into a scene of its own (no `stages`, its own `steps`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stage {
+    /// Its name.
+    pub name: String,
+    /// Where errors about it point (`stages[K]`, or empty for a scene without stages).
+    pub field_prefix: String,
+    /// The scene it runs.
+    pub scene: Scene,
+}
+
+impl Stage {
+    /// `error` with its field put under this stage (`model.damping` becomes
+    /// `stages[1].model.damping`), so a message says which stage is wrong.
+    pub fn locate(&self, error: CoreError) -> CoreError {
+        if self.field_prefix.is_empty() {
+            return error;
+        }
+        match error {
+            CoreError::Invalid { field, expected } => {
+                CoreError::Invalid { field: format!("{}.{field}", self.field_prefix), expected }
+            }
+            CoreError::Unstable { step, time, reason } => {
+                CoreError::Unstable { step, time, reason: format!("in {} ({}): {reason}", self.field_prefix, self.name) }
+            }
+            other => other,
+        }
+    }
+}
+
+/// RFC 7386: `patch`'s keys replace `target`'s, recursively into objects; `null` removes.
+pub fn merge_patch(target: &mut serde_json::Value, patch: &serde_json::Value) {
+    let Some(patch_obj) = patch.as_object() else {
+        *target = patch.clone();
+        return;
+    };
+    if !target.is_object() {
+        *target = serde_json::Value::Object(serde_json::Map::new());
+    }
+    if let Some(obj) = target.as_object_mut() {
+        for (key, value) in patch_obj {
+            if value.is_null() {
+                obj.remove(key);
+            } else {
+                merge_patch(obj.entry(key.clone()).or_insert(serde_json::Value::Null), value);
+            }
+        }
+    }
 }
 
 /// Short names accepted by `--set` for the fields people change most.
@@ -221,9 +314,97 @@ impl Scene {
 
     /// Builds a scene from a JSON value (after overrides), validating it.
     pub fn from_value(value: serde_json::Value, name: &str) -> Result<Self> {
-        let scene: Scene = serde_json::from_value(value).map_err(|e| CoreError::parse(name, None, e.to_string()))?;
+        // Stages first, one by one, so that an error names the stage it is in.
+        let mut stages_total = None;
+        if let Some(stages) = value.get("stages") {
+            let list = stages
+                .as_array()
+                .ok_or_else(|| CoreError::invalid("stages", format!("a list of stages, got {stages}")))?;
+            let mut total = 0u64;
+            for (k, stage) in list.iter().enumerate() {
+                let spec: StageSpec = serde_json::from_value(stage.clone())
+                    .map_err(|e| CoreError::invalid(format!("stages[{k}]"), format!("a stage ({e})")))?;
+                total = total.saturating_add(spec.steps);
+            }
+            stages_total = Some(total);
+        }
+        let given_steps = value.get("steps").and_then(serde_json::Value::as_u64);
+        if value.get("steps").is_none() && stages_total.is_none() {
+            return Err(CoreError::invalid("steps", "the number of steps (or a list of `stages`), found neither"));
+        }
+        let mut scene: Scene = serde_json::from_value(value).map_err(|e| CoreError::parse(name, None, e.to_string()))?;
+        if let Some(total) = stages_total {
+            if let Some(given) = given_steps
+                && given != total
+            {
+                return Err(CoreError::invalid(
+                    "steps",
+                    format!("the sum of the stages' steps ({total}) or no `steps` at all, got {given}"),
+                ));
+            }
+            scene.steps = total;
+        }
         scene.validate()?;
         Ok(scene)
+    }
+
+    /// The stages to run: the scene itself when it has none, else each stage resolved
+    /// against the top-level scene and validated (errors name `stages[K]`).
+    pub fn resolved_stages(&self) -> Result<Vec<Stage>> {
+        if self.stages.is_empty() {
+            let mut scene = self.clone();
+            scene.stages.clear();
+            let name = self.name.clone().unwrap_or_else(|| "run".into());
+            return Ok(vec![Stage { name, field_prefix: String::new(), scene }]);
+        }
+        let mut out = Vec::with_capacity(self.stages.len());
+        for (k, spec) in self.stages.iter().enumerate() {
+            let mut scene = self.clone();
+            scene.stages.clear();
+            scene.steps = spec.steps;
+            if let Some(dt) = spec.dt {
+                scene.dt = dt;
+            }
+            if let Some(integrator) = spec.integrator {
+                scene.integrator = integrator;
+            }
+            if let Some(b) = &spec.boundaries {
+                scene.boundaries = Some(b.clone());
+            }
+            if let Some(patch) = &spec.model {
+                merge_patch(&mut scene.model, patch);
+            }
+            let stage = Stage {
+                name: spec.name.clone().unwrap_or_else(|| format!("stage {}", k + 1)),
+                field_prefix: format!("stages[{k}]"),
+                scene,
+            };
+            stage.scene.validate().map_err(|e| stage.locate(e))?;
+            out.push(stage);
+        }
+        Ok(out)
+    }
+
+    /// `Ok` for a scene of one stage; commands that run one engine once (`compare`,
+    /// `lyapunov`, `export-lammps`) call it before they start.
+    pub fn require_single_stage(&self, command: &str) -> Result<()> {
+        if self.stages.is_empty() {
+            Ok(())
+        } else {
+            Err(CoreError::invalid(
+                "stages",
+                format!("a scene without stages for `{command}` (it runs one engine once); this one has {} stages: use `isomorph run`", self.stages.len()),
+            ))
+        }
+    }
+
+    /// The box of a later stage: `bx` (the first stage's) with `boundaries`.
+    pub fn box_with_boundaries<const D: usize>(bx: &SimulationBox<D>, boundaries: Option<&[Boundary]>) -> Result<SimulationBox<D>> {
+        let Some(b) = boundaries else { return Ok(bx.clone()) };
+        if b.len() != D {
+            return Err(CoreError::invalid("boundaries", format!("{D} entries (one per axis), got {}", b.len())));
+        }
+        SimulationBox::new(*bx.lower(), *bx.lengths(), std::array::from_fn(|a| b[a]))
     }
 
     /// Reads a scene file.
@@ -238,7 +419,14 @@ impl Scene {
 
     /// The scene as a JSON value, for overrides and reports.
     pub fn to_value(&self) -> serde_json::Value {
-        serde_json::to_value(self).unwrap_or(serde_json::Value::Null)
+        let mut value = serde_json::to_value(self).unwrap_or(serde_json::Value::Null);
+        if !self.stages.is_empty()
+            && let Some(obj) = value.as_object_mut()
+        {
+            // The stages' sum, which an override of a stage's steps would contradict.
+            obj.remove("steps");
+        }
+        value
     }
 
     /// A copy with `KEY=VALUE` overrides applied. Keys are dotted paths into the scene
@@ -467,10 +655,25 @@ pub fn apply_override(value: &mut serde_json::Value, key: &str, raw: &str) -> Re
     let mut cursor = value;
     let parts: Vec<&str> = path.split('.').collect();
     for (k, part) in parts.iter().enumerate() {
+        let last = k + 1 == parts.len();
+        // A list (`stages.1.steps`) is indexed by number, within its length.
+        if cursor.is_array() {
+            let Some(list) = cursor.as_array_mut() else { break };
+            let len = list.len();
+            let index = part.parse::<usize>().ok().filter(|&i| i < len).ok_or_else(|| {
+                CoreError::invalid(format!("--set {key}"), format!("an index below {len} at {part:?}"))
+            })?;
+            if last {
+                list[index] = parsed;
+                return Ok(());
+            }
+            cursor = &mut list[index];
+            continue;
+        }
         let obj = cursor
             .as_object_mut()
             .ok_or_else(|| CoreError::invalid(format!("--set {key}"), format!("{part:?} to be inside an object")))?;
-        if k + 1 == parts.len() {
+        if last {
             obj.insert((*part).to_string(), parsed);
             return Ok(());
         }
