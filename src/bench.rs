@@ -41,7 +41,36 @@ pub fn bench_scene(n: usize, list: &str) -> Result<Scene> {
 /// The benchmark scene of a built-in model (`lucy` or `eam`) for `n` particles, at the
 /// conditions LAMMPS is timed at (dt = 0.01, kT = 0.01, skin 0.3).
 pub fn bench_model_scene(model: &str, n: usize, list: &str) -> Result<Scene> {
-    scenes::builtin(model)?.with_overrides(&[format!("n={n}"), format!("list=\"{list}\""), "dt=0.01".into(), "temperature=0.01".into()])
+    let common = [format!("n={n}"), format!("list=\"{list}\""), "dt=0.01".into(), "temperature=0.01".into()];
+    if let Some(terms) = continuum_terms(model) {
+        let mut continuum = serde_json::json!({"kind": "continuum", "h": 3.0,
+            "eos": {"kind": "barotropic", "eos": {"kind": "cubic", "rho0": 1.0}, "c_v": 1.0},
+            "initial_temperature": 0.01});
+        if let (Some(m), Some(t)) = (continuum.as_object_mut(), terms.as_object()) {
+            m.extend(t.clone());
+        }
+        let mut overrides = common.to_vec();
+        overrides.push(format!("model={continuum}"));
+        overrides.push("engine=\"spam\"".into());
+        return scenes::builtin("eam")?.with_overrides(&overrides);
+    }
+    scenes::builtin(model)?.with_overrides(&common)
+}
+
+/// The continuum benchmark models: the `eam` scene's fluid (`P = rho^3 - rho^2`) in the
+/// continuum engine, carrying heat, with the terms each switches on.
+pub const CONTINUUM_MODELS: &[&str] = &["continuum", "continuum-viscous", "continuum-conducting", "continuum-full"];
+
+fn continuum_terms(model: &str) -> Option<serde_json::Value> {
+    let viscosity = serde_json::json!({"shear": 0.1, "bulk": 0.05});
+    let conduction = serde_json::json!({"kappa": 0.1});
+    Some(match model {
+        "continuum" => serde_json::json!({}),
+        "continuum-viscous" => serde_json::json!({"viscosity": viscosity}),
+        "continuum-conducting" => serde_json::json!({"conduction": conduction}),
+        "continuum-full" => serde_json::json!({"viscosity": viscosity, "conduction": conduction}),
+        _ => return None,
+    })
 }
 
 /// Times `steps` steps of `engine` at `n` particles on a pool of `threads` threads.

@@ -428,8 +428,8 @@ fn export_d<const D: usize>(scene: &Scene, out_dir: &Path) -> Result<ExportRepor
             scene.integrator.name()
         ));
     }
-    if bx.boundaries().contains(&Boundary::Open) {
-        notes.push("open axes become shrink-wrapped (s) LAMMPS boundaries".into());
+    if bx.boundaries().iter().any(|b| !matches!(b, Boundary::Periodic | Boundary::Reflecting)) {
+        notes.push("open axes (and the open end of a one-wall axis) become shrink-wrapped (s) LAMMPS boundaries".into());
     }
 
     let mut close_approach = None;
@@ -1207,9 +1207,15 @@ fn input_script<const D: usize>(scene: &Scene, bx: &SimulationBox<D>, pair: &Pai
         let _ = writeln!(out, "fix plane all enforce2d");
     }
     for a in 0..D {
-        if bx.boundaries()[a] == Boundary::Reflecting {
-            let axis = ["x", "y", "z"][a];
-            let _ = writeln!(out, "fix wall_{axis} all wall/reflect {axis}lo EDGE {axis}hi EDGE");
+        let kind = bx.boundaries()[a];
+        let axis = ["x", "y", "z"][a];
+        let faces: Vec<String> = [(kind.has_lower_wall(), "lo"), (kind.has_upper_wall(), "hi")]
+            .iter()
+            .filter(|(wall, _)| *wall)
+            .map(|(_, end)| format!("{axis}{end} EDGE"))
+            .collect();
+        if !faces.is_empty() {
+            let _ = writeln!(out, "fix wall_{axis} all wall/reflect {}", faces.join(" "));
         }
     }
     let every = scene.output.thermo_every;

@@ -187,12 +187,18 @@ scenes at the conditions LAMMPS is timed at (2D triangular lattice at number den
 skin 0.3, dt = 0.01, kT = 0.01, velocity Verlet), after a warm-up, on thread pools of the given sizes.\n\n\
 Models: lucy (MD pair potential / SPAM P = rho^2/2) and eam (MD embedded-atom / SPAM \
 P = rho^3 - rho^2). `--list half` times the serial half list (half the pair work).\n\n\
-Example:\n  isomorph bench --model lucy,eam --n 20000 --bench-threads 1,2")]
+Continuum models (SPAM only; the eam scene's fluid carrying heat, c_v = 1): continuum (no \
+viscosity, no conduction: what is off costs nothing, so it should time like `eam` SPAM), \
+continuum-viscous (eta = 0.1, eta_V = 0.05), continuum-conducting (kappa = 0.1), continuum-full \
+(both).\n\n\
+Examples:\n  isomorph bench --model lucy,eam --n 20000 --bench-threads 1,2\n  \
+isomorph bench --engine spam --model eam,continuum,continuum-viscous,continuum-conducting,continuum-full --n 20000 --bench-threads 1")]
     Bench {
         /// Engines to time.
         #[arg(long, value_delimiter = ',', default_value = "md,spam")]
         engine: Vec<String>,
-        /// Models to time: lucy, eam.
+        /// Models to time: lucy, eam, continuum, continuum-viscous, continuum-conducting,
+        /// continuum-full (the continuum models run on the spam engine only).
         #[arg(long, value_delimiter = ',', default_value = "lucy")]
         model: Vec<String>,
         /// Particle counts.
@@ -428,7 +434,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
         Command::Bench { engine, model, counts, bench_threads, steps, list, json } => {
             let mut results: Vec<BenchResult> = Vec::new();
             if !json {
-                println!("{:>6} {:>6} {:>8} {:>8} {:>8} {:>14} {:>8} {:>9}", "model", "engine", "N", "threads", "steps", "atom-steps/s", "builds", "entries/N");
+                println!("{:>20} {:>6} {:>8} {:>8} {:>8} {:>14} {:>8} {:>9}", "model", "engine", "N", "threads", "steps", "atom-steps/s", "builds", "entries/N");
             }
             for e in &engine {
                 let kind = match e.as_str() {
@@ -437,12 +443,16 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     other => return Err(format!("invalid `--engine`: expected md or spam, got {other:?}").into()),
                 };
                 for m in &model {
+                    if kind == EngineKind::Md && isomorph::bench::CONTINUUM_MODELS.contains(&m.as_str()) {
+                        // Viscosity and heat flow have no MD twin.
+                        continue;
+                    }
                     for &n in &counts {
                         for &t in &bench_threads {
                             let r = bench_model(kind, m, n, t, steps, &list)?;
                             if !json {
                                 println!(
-                                    "{:>6} {:>6} {:>8} {:>8} {:>8} {:>14.4e} {:>8} {:>9.2}",
+                                    "{:>20} {:>6} {:>8} {:>8} {:>8} {:>14.4e} {:>8} {:>9.2}",
                                     r.model, r.engine, r.n_particles, r.threads, r.steps, r.atom_steps_per_second, r.neighbour_builds, r.entries_per_particle
                                 );
                             }

@@ -117,7 +117,7 @@ fn run_scene_d<const D: usize>(scene: &Scene, out_dir: &Path, progress: &mut dyn
             name: stage.name.clone(),
             engine: engine.description.clone(),
             integrator: stage.scene.integrator.name().into(),
-            boundaries: bx.boundaries().iter().map(|b| format!("{b:?}").to_lowercase()).collect(),
+            boundaries: bx.boundaries().iter().map(|b| serde_json::to_value(b).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()).collect(),
             dt: stage.scene.dt,
             steps: stage.scene.steps,
             conserves_energy,

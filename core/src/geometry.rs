@@ -18,16 +18,35 @@ pub enum Boundary {
     /// Specular walls at both ends: a particle that crosses one is mirrored back and its
     /// normal velocity reversed.
     Reflecting,
+    /// A specular wall at the lower end only, open above (a floor under an open sky).
+    ReflectingLower,
+    /// A specular wall at the upper end only, open below.
+    ReflectingUpper,
 }
 
 impl Boundary {
-    /// The LAMMPS boundary letter for this kind (`p`, `s` shrink-wrapped for open, `f`).
+    /// The LAMMPS boundary letters for this kind (`p`; `s` shrink-wrapped for open; `f` at a
+    /// wall, which the deck pairs with `fix wall/reflect`; one letter per end when they differ).
     pub fn lammps_letter(self) -> &'static str {
         match self {
             Boundary::Periodic => "p",
             Boundary::Open => "s",
             Boundary::Reflecting => "f",
+            Boundary::ReflectingLower => "fs",
+            Boundary::ReflectingUpper => "sf",
         }
+    }
+
+    /// Whether there is a wall at the lower end.
+    #[inline(always)]
+    pub fn has_lower_wall(self) -> bool {
+        matches!(self, Boundary::Reflecting | Boundary::ReflectingLower)
+    }
+
+    /// Whether there is a wall at the upper end.
+    #[inline(always)]
+    pub fn has_upper_wall(self) -> bool {
+        matches!(self, Boundary::Reflecting | Boundary::ReflectingUpper)
     }
 }
 
@@ -138,28 +157,32 @@ impl<const D: usize> SimulationBox<D> {
     pub fn reflect(&self, x: &mut Vector<D>, v: &mut Vector<D>) -> bool {
         let mut inside = true;
         for axis in 0..D {
-            if self.boundaries[axis] != Boundary::Reflecting {
+            let kind = self.boundaries[axis];
+            let (lower_wall, upper_wall) = (kind.has_lower_wall(), kind.has_upper_wall());
+            if !(lower_wall || upper_wall) {
                 continue;
             }
             let lo = self.lower[axis];
             let hi = lo + self.lengths[axis];
-            if x[axis] < lo {
+            if lower_wall && x[axis] < lo {
                 x[axis] = 2.0 * lo - x[axis];
                 v[axis] = -v[axis];
-            } else if x[axis] > hi {
+            } else if upper_wall && x[axis] > hi {
                 x[axis] = 2.0 * hi - x[axis];
                 v[axis] = -v[axis];
             }
-            inside &= x[axis] >= lo && x[axis] <= hi;
+            inside &= !(lower_wall && x[axis] < lo) && !(upper_wall && x[axis] > hi);
         }
         inside
     }
 
-    /// Whether `x` lies inside the box along every non-open axis.
+    /// Whether `x` lies inside the box at every wall and along every periodic axis.
     pub fn contains(&self, x: &Vector<D>) -> bool {
         (0..D).all(|axis| {
-            self.boundaries[axis] == Boundary::Open
-                || (x[axis] >= self.lower[axis] && x[axis] <= self.lower[axis] + self.lengths[axis])
+            let kind = self.boundaries[axis];
+            let periodic = kind == Boundary::Periodic;
+            let (lo, hi) = (self.lower[axis], self.lower[axis] + self.lengths[axis]);
+            !((periodic || kind.has_lower_wall()) && x[axis] < lo) && !((periodic || kind.has_upper_wall()) && x[axis] > hi)
         })
     }
 }
@@ -204,6 +227,31 @@ mod tests {
         assert!(b.reflect(&mut x, &mut v));
         assert!((x[0] - 0.1).abs() < 1e-15 && (x[1] - 0.8).abs() < 1e-15);
         assert_eq!(v, Vector::<2>::new(1.0, -2.0));
+    }
+
+    #[test]
+    fn a_floor_reflects_below_and_lets_particles_go_above() {
+        let b = SimulationBox::<2>::new(
+            Vector::<2>::zeros(),
+            Vector::<2>::new(1.0, 1.0),
+            [Boundary::ReflectingUpper, Boundary::ReflectingLower],
+        )
+        .expect("valid box");
+        // Below the floor: mirrored. Above the top of the box: left alone (no ceiling).
+        let mut x = Vector::<2>::new(0.5, -0.25);
+        let mut v = Vector::<2>::new(0.0, -1.0);
+        assert!(b.reflect(&mut x, &mut v));
+        assert_eq!((x[1], v[1]), (0.25, 1.0));
+        let mut x = Vector::<2>::new(-3.0, 7.0);
+        let mut v = Vector::<2>::new(-1.0, 1.0);
+        assert!(b.reflect(&mut x, &mut v));
+        assert_eq!((x, v), (Vector::<2>::new(-3.0, 7.0), Vector::<2>::new(-1.0, 1.0)));
+        assert!(b.contains(&x), "open ends hold anything");
+        assert!(!b.contains(&Vector::<2>::new(1.5, 0.5)), "x has a wall at its upper end");
+        assert!(!b.contains(&Vector::<2>::new(0.5, -0.5)), "y has a floor");
+        assert_eq!(Boundary::ReflectingLower.lammps_letter(), "fs");
+        let parsed: Vec<Boundary> = serde_json::from_str(r#"["reflecting-lower", "reflecting-upper"]"#).expect("names");
+        assert_eq!(parsed, vec![Boundary::ReflectingLower, Boundary::ReflectingUpper]);
     }
 
     #[test]
