@@ -70,6 +70,23 @@ fn frame_texts<'a>(text: &'a str, name: &str) -> Result<Vec<&'a str>> {
     Ok(frames)
 }
 
+/// `bx` widened along its non-periodic axes to hold every position: after an open
+/// stage particles can be anywhere, and the map should show them all.
+fn covering_box<const D: usize>(
+    bx: &isomorph_core::geometry::SimulationBox<D>,
+    positions: &[isomorph_core::Vector<D>],
+) -> Result<isomorph_core::geometry::SimulationBox<D>> {
+    let mut lower = *bx.lower();
+    let mut upper = bx.upper();
+    for a in (0..D).filter(|&a| !bx.is_periodic(a)) {
+        for x in positions {
+            lower[a] = lower[a].min(x[a]);
+            upper[a] = upper[a].max(x[a]);
+        }
+    }
+    isomorph_core::geometry::SimulationBox::new(lower, upper - lower, *bx.boundaries())
+}
+
 /// Computes the fields of frame `options.frame` of `trajectory` and writes
 /// `out_dir/fields_K.csv` and (2D) `out_dir/fields_K_FIELD.png`.
 pub fn fields_command(trajectory: &Path, out_dir: &Path, options: &FieldsOptions) -> Result<FieldsReport> {
@@ -93,6 +110,7 @@ fn fields_d<const D: usize>(trajectory: &Path, out_dir: &Path, options: &FieldsO
     let bx = frame.simulation_box()?.ok_or_else(|| {
         CoreError::invalid("trajectory", format!("frames with a Lattice (box) in their header; frame {k} of {name} has none"))
     })?;
+    let bx = covering_box(&bx, &frame.state.positions)?;
     let counts: [usize; D] = match &options.grid {
         Some(g) if g.len() != D => {
             return Err(CoreError::invalid("--grid", format!("{D} node counts (one per axis), got {}", g.len())));

@@ -74,6 +74,27 @@ fn opening_a_periodic_box_lets_the_gas_expand_with_energy_conserved() {
     let frames: Vec<&str> = trajectory.lines().filter(|l| l.contains("Step=")).collect();
     assert_eq!(frames.len(), 5, "frames at steps 0, 40, 80, 120, 160");
     assert!(frames[4].contains("Step=160"));
+    // The field map of the last frame covers the gas beyond the old box, with all its mass.
+    let maps = out.join("maps");
+    let result = binary()
+        .args(["fields", "--frame", "-1", "--grid", "40,40", "--out"])
+        .arg(&maps)
+        .arg(out.join("trajectory.xyz"))
+        .output()
+        .expect("binary");
+    assert!(result.status.success(), "{}", String::from_utf8_lossy(&result.stderr));
+    let csv = std::fs::read_to_string(maps.join("fields_4.csv")).expect("csv");
+    let rows: Vec<Vec<f64>> =
+        csv.lines().skip(1).map(|l| l.split(',').take(3).map(|x| x.parse().expect("number")).collect()).collect();
+    let (lo, hi) = positions.iter().flatten().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &c| (a.min(c), b.max(c)));
+    let node_lo = rows.iter().map(|r| r[0].min(r[1])).fold(f64::INFINITY, f64::min);
+    let node_hi = rows.iter().map(|r| r[0].max(r[1])).fold(f64::NEG_INFINITY, f64::max);
+    assert!(node_lo < 0.0 && node_hi > 12.0 && node_lo >= lo - 1.0 && node_hi <= hi + 1.0, "mesh {node_lo}..{node_hi}, gas {lo}..{hi}");
+    // Mass on the mesh: sum rho dA is the number of particles (up to the mesh's quadrature
+    // of the kernel and what falls off its edges).
+    let (dx, dy) = ((hi - lo) / 40.0, (hi - lo) / 40.0);
+    let mass: f64 = rows.iter().map(|r| r[2]).sum::<f64>() * dx * dy;
+    assert!((mass / positions.len() as f64 - 1.0).abs() < 0.15, "mass on the mesh {mass}");
 }
 
 #[test]
