@@ -12,8 +12,9 @@
 //! | `sound-barotropic` | square | speed of a standing wave, barotropic SPAM engine, `P = rho^3 - rho^2` | `sqrt(dP/drho)` at the mean density |
 //! | `shear-wave` | square | decay rate of `v_x = A sin(k y)`, `eta = 1` | `nu k^2`, `nu = eta/rho` |
 //! | `heat-conduction` | square | decay rate of `T = 1 + A sin(k x)` at rest, `kappa = c_v = 1` | `kappa k^2/(rho c_v)` |
-//! | `couette` | square | fitted velocity difference across a channel between image walls (lower at rest, upper at `u`), steady | `u` |
+//! | `couette` | square | fitted velocity difference across a channel between image walls (lower at rest, upper at `u`), steady, one-pass viscous operator | `u` |
 //! | `steady-conduction` | square | fitted temperature difference across a channel between image walls at 1.1 and 0.9, steady, at rest | `-0.2` |
+//! | `colliding-streams` | 1D, evenly spaced | shock speed, post-shock pressure and density of two ideal-gas streams (`gamma = 2`, `rho = e = 1`) meeting at `+-u`, `u = 1.5` (Mach 2 shocks), Monaghan artificial viscosity `alpha = 1`, `beta = 2` | Rankine-Hugoniot: `W = (gamma+1) u/4 + sqrt(((gamma+1) u/4)^2 + c^2)` relative to the inflow, shock speed `W - u`, `rho_2 = rho W/(W - u)`, `P_2 = P + rho W u`; the problem's number is the largest relative error of the three |
 //! | `hydrostatic` | square | density gradient of the interior (beyond h + 1 from the walls) of a column of `L` rows settled with damping under `g = 0.002` between reflecting floor and ceiling | `drho/dy = -rho g/(dP/drho)` at the interior's mean density |
 //!
 //! The smooth-particle gradient of a mode is its continuum gradient times the kernel's
@@ -32,11 +33,28 @@
 //! fluid for shear and conduction) run on the square lattice, the ideal-gas sound wave on the
 //! triangular one.
 //!
-//! **Known failure**: `couette` is 3-4% low at every resolution tried (L = 16, 24, 32). The
-//! steady profile carries an odd-even zig-zag between adjacent rows (about +-30% of the local
-//! velocity near the moving wall), a mode the two-pass velocity-gradient-then-divergence
-//! viscous operator does not damp; the image walls excite it. A cure (not done) is a
-//! one-pass second-derivative viscous term, which is not Hoover's symmetric form.
+//! **Couette flow and the viscous operator.** The linear profile between image walls is an
+//! exact steady state of both viscous operators (the images continue it linearly, the
+//! lattice sums of a uniform gradient cancel), so there is no truncation error to fall with
+//! `L`; what matters is whether the flow stays near it. With Hoover's two-pass operator
+//! (velocity gradient by the SPH gradient, then the stress in the symmetric motion
+//! equation) it does not: the row mode `v_x = (-1)^row` has an SPH gradient of exactly zero
+//! on a lattice, so nothing damps it, and in the shear flow (rows sliding past each other)
+//! it grows. Started *on* the linear profile at L = 24, the row mode of the deviation grows
+//! from 2e-5 u to 1.3e-2 u in 6 slowest-mode times `L^2/(pi^2 nu)` and to 0.15 u in 20, and
+//! the rows leave their lattice lines by up to 0.2 spacing; from rest, the fitted difference
+//! after 6 such times is -4.4%, -3.2%, -3.8%, +0.1% low at L = 16, 24, 32, 48 with a zig-zag
+//! of +-20% of `u` near the moving wall at every L, and it wanders by percents with run
+//! length (at L = 24: -4.5%, -3.2%, -4.5%, +0.2%, +1.6% after 1, 6, 10, 20, 40 such times).
+//! The same walls with the one-pass operator (Morris et al. 1997: one pair sum along `v_ij`
+//! with weight `w'/r`, viscous heat shared pairwise so energy is still conserved), which
+//! damps the lattice-scale modes fastest, hold the profile within 0.5% of u row by row (0.05%
+//! when started on the linear profile, with the rows on their lattice lines to 0.002 spacing)
+//! and the fitted difference within 0.15% at L = 16, 24, 32, 48 for runs of 2 to 20 such
+//! times. So
+//! `couette` runs the one-pass operator (`"operator": "one-pass"`); the two-pass operator
+//! stays the engine's default, for the isomorphisms, which need Hoover's form. The shear
+//! wave, a single long-wavelength mode, is fine with either.
 
 use crate::engines::build_engine;
 use isomorph_core::integrator::Integrator;
@@ -124,8 +142,15 @@ pub const PROBLEMS: &[Problem] = &[
         run: hydrostatic,
     },
     Problem {
+        name: "colliding-streams",
+        description: "two 1D ideal-gas streams (gamma = 2, rho = e = 1) colliding at +-1.5 (Mach 2 shocks) with Monaghan artificial viscosity (alpha = 1, beta = 2): the largest relative error of the shock speed, post-shock pressure and post-shock density (away from the wall-heated centre) against Rankine-Hugoniot; measured is 1 + that error, expected 1",
+        tolerance: 0.03,
+        default_resolution: 48,
+        run: colliding_streams,
+    },
+    Problem {
         name: "couette",
-        description: "plane Couette flow between image-particle walls (lower at rest, upper at u = 0.01), eta = 1: the steady profile's fitted velocity difference between the walls against u (KNOWN TO FAIL: an undamped odd-even row mode of the two-pass viscous operator, ~3-4%)",
+        description: "plane Couette flow between image-particle walls (lower at rest, upper at u = 0.01), eta = 1, one-pass viscous operator: the steady profile's fitted velocity difference between the walls against u",
         tolerance: 0.02,
         default_resolution: 24,
         run: couette,
@@ -487,7 +512,15 @@ fn couette(resolution: usize) -> Result<(f64, f64, usize)> {
     let u = 0.01;
     let walls = json!({"axis": 1, "lower": {"velocity": [0.0, 0.0]}, "upper": {"velocity": [u, 0.0]}});
     let (measured, n) =
-        channel_difference("couette", resolution, walls, json!({"viscosity": {"shear": 1.0}}), 1.0, |s, i| s.velocities[i][0])?;
+        channel_difference(
+        "couette",
+        resolution,
+        walls,
+        // The two-pass operator lets the lattice's row mode grow in shear (module docs).
+        json!({"viscosity": {"shear": 1.0, "operator": "one-pass"}}),
+        1.0,
+        |s, i| s.velocities[i][0],
+    )?;
     Ok((measured, u, n))
 }
 
@@ -504,6 +537,146 @@ fn steady_conduction(resolution: usize) -> Result<(f64, f64, usize)> {
         |s, i| s.specific_energy[i] - 0.5 * (s.density[i] - 1.0) * (s.density[i] - 1.0),
     )?;
     Ok((measured, t_hi - t_lo, n))
+}
+
+/// The two colliding streams' measurements against their Rankine-Hugoniot values.
+#[derive(Clone, Debug, Serialize)]
+pub struct CollidingStreams {
+    /// Particles.
+    pub n_particles: usize,
+    /// Shock speed in the lab (the post-shock gas is at rest), fitted between half time and
+    /// the end, and its analytic value.
+    pub shock_speed: (f64, f64),
+    /// Mean pressure within 0.7 of the shock distance from the centre, and its analytic value.
+    pub pressure: (f64, f64),
+    /// Mean density between 0.3 and 0.7 of the shock distance (the centre itself is
+    /// "wall-heated": low density, high energy, the right pressure), and its analytic value.
+    pub density: (f64, f64),
+    /// The rms velocity in the pressure's window over the inflow speed (0 in the analytic
+    /// state: how much the post-shock gas still rings).
+    pub velocity_scatter: f64,
+}
+
+impl CollidingStreams {
+    /// The largest relative error of the three.
+    pub fn worst_error(&self) -> f64 {
+        [self.shock_speed, self.pressure, self.density].iter().map(|(m, e)| ((m - e) / e).abs()).fold(0.0, f64::max)
+    }
+}
+
+/// Two streams of the 1D ideal gas `gamma = 2`, `rho = 1` (the lattice's summed density),
+/// `e = 1`, moving at `+-u` towards the middle of a periodic line of `8 L` particles
+/// (they part at the ends: a rarefaction, which does not reach the shocks in the run), run
+/// until the shocks are `L` spacings from the centre. `artificial` is the `model`'s
+/// `artificial_viscosity` (`null`: off).
+pub fn colliding_streams_run(resolution: usize, artificial: serde_json::Value) -> Result<CollidingStreams> {
+    let (gamma, e1, u, h) = (2.0, 1.0, 1.5, 3.0);
+    let n = 8 * resolution;
+    let length = n as f64;
+    // Below the artificial viscosity's limit at the inflow (0.044).
+    let dt = 0.04;
+    let mut model = json!({"kind": "continuum", "h": h, "eos": {"kind": "ideal-gas", "gamma": gamma}, "initial_specific_energy": e1});
+    if !artificial.is_null()
+        && let Some(m) = model.as_object_mut()
+    {
+        m.insert("artificial_viscosity".into(), artificial);
+    }
+    let scene = Scene::from_value(
+        json!({
+            "name": "colliding-streams",
+            "dimension": 1,
+            "lattice": {"kind": "square", "cells": [n], "number_density": 1.0, "origin": [0.0]},
+            "box": {"lower": [0.0], "lengths": [length]},
+            "boundaries": ["periodic"],
+            "mass": 1.0,
+            "engine": "spam",
+            "model": model,
+            "integrator": "rk4",
+            "dt": dt,
+            "steps": 0,
+            "output": {"formats": []}
+        }),
+        "validation problem colliding-streams",
+    )?;
+    let (mut state, bx) = scene.initial_state::<1>()?;
+    let centre = 0.5 * length;
+    for (v, x) in state.velocities.iter_mut().zip(&state.positions) {
+        v[0] = if x[0] < centre { u } else { -u };
+    }
+    let mut engine = build_engine::<1>(&scene, EngineKind::Spam, &bx)?;
+    let mut integrator = Integrator::<1>::new(scene.integrator);
+    integrator.evaluate(engine.dynamics.as_mut(), &mut state)?;
+    // The inflow state from the lattice's own summed density.
+    let rho1 = state.density[0];
+    let p1 = (gamma - 1.0) * rho1 * e1;
+    let c1 = (gamma * p1 / rho1).sqrt();
+    let a = 0.25 * (gamma + 1.0) * u;
+    let w = a + (a * a + c1 * c1).sqrt();
+    let (speed, rho2, p2) = (w - u, rho1 * w / (w - u), p1 + rho1 * w * u);
+    let end = resolution as f64 / speed;
+    let steps = (end / dt).ceil() as usize;
+    // The shock: where the density, coming in from the inflow, first exceeds the mean of the
+    // two states, interpolated between particles; the mean of both sides' distances.
+    let shock_distance = |state: &ParticleState<1>| -> f64 {
+        let threshold = 0.5 * (rho1 + rho2);
+        let mut points: Vec<(f64, f64)> = state.positions.iter().zip(&state.density).map(|(x, &r)| (x[0] - centre, r)).collect();
+        points.sort_by(|p, q| p.0.total_cmp(&q.0));
+        let mut total = 0.0;
+        for side in [1.0, -1.0] {
+            let mut inflow: Vec<(f64, f64)> = points.iter().filter(|p| side * p.0 > 0.0).map(|p| (side * p.0, p.1)).collect();
+            inflow.sort_by(|p, q| q.0.total_cmp(&p.0));
+            let mut previous = inflow.first().copied().unwrap_or((0.0, rho1));
+            for &(d, r) in &inflow {
+                if r > threshold {
+                    total += if r > previous.1 { d + (previous.0 - d) * (r - threshold) / (r - previous.1) } else { d };
+                    break;
+                }
+                previous = (d, r);
+            }
+        }
+        0.5 * total
+    };
+    let half = steps / 2;
+    let mut halfway = (0.0, 0.0);
+    for k in 0..steps {
+        integrator.step(engine.dynamics.as_mut(), &mut state, scene.dt)?;
+        if k + 1 == half {
+            integrator.evaluate(engine.dynamics.as_mut(), &mut state)?;
+            halfway = (state.time, shock_distance(&state));
+        }
+    }
+    integrator.evaluate(engine.dynamics.as_mut(), &mut state)?;
+    let distance = shock_distance(&state);
+    let measured_speed = (distance - halfway.1) / (state.time - halfway.0);
+    let (mut p_sum, mut v2_sum, mut count) = (0.0, 0.0, 0usize);
+    let (mut rho_sum, mut rho_count) = (0.0, 0usize);
+    for ((x, v), (&rho, &e)) in state.positions.iter().zip(&state.velocities).zip(state.density.iter().zip(&state.specific_energy)) {
+        let d = (x[0] - centre).abs();
+        if d < 0.7 * distance {
+            p_sum += (gamma - 1.0) * rho * e;
+            v2_sum += v[0] * v[0];
+            count += 1;
+            if d > 0.3 * distance {
+                rho_sum += rho;
+                rho_count += 1;
+            }
+        }
+    }
+    if rho_count == 0 {
+        return Err(CoreError::invalid("--resolution", format!("shocks far enough apart to hold a post-shock plateau, got {resolution}")));
+    }
+    Ok(CollidingStreams {
+        n_particles: state.len(),
+        shock_speed: (measured_speed, speed),
+        pressure: (p_sum / count as f64, p2),
+        density: (rho_sum / rho_count as f64, rho2),
+        velocity_scatter: (v2_sum / count as f64).sqrt() / u,
+    })
+}
+
+fn colliding_streams(resolution: usize) -> Result<(f64, f64, usize)> {
+    let run = colliding_streams_run(resolution, json!({"alpha": 1.0, "beta": 2.0}))?;
+    Ok((1.0 + run.worst_error(), 1.0, run.n_particles))
 }
 
 /// The standing-wave speed of a SPAM `model` on the validation strip at `resolution`, with

@@ -16,10 +16,22 @@
 //! `sum_i m_i (v_i^2/2 + e_i)` is conserved pair by pair (and momentum too), whatever the
 //! stress and flux; gravity adds `-sum m g.x` to the energy that is conserved.
 //!
+//! Two optional terms beyond Hoover's form, both off by default, both conserving
+//! `sum_i m_i (v_i^2/2 + e_i)` pair by pair (`v_ij = v_i - v_j`, `e_ij = r_ij/|r_ij|`):
+//!
+//! ```text
+//! one-pass viscosity (replaces the tau term):
+//!   dv_i/dt += sum_j m_j K_ij v_ij,  de_i/dt -= (1/2) sum_j m_j v_ij.K_ij.v_ij,
+//!   K_ij = (2/(rho_i rho_j)) (w'(r_ij)/r_ij) [a I + b e_ij e_ij]   (a, b: Viscosity::one_pass_weights)
+//! Monaghan's artificial viscosity, for v_ij.r_ij < 0 (hs = h/2):
+//!   mu_ij = hs v_ij.r_ij/(r_ij^2 + eps hs^2),  Pi_ij = (-alpha cbar_ij mu_ij + beta mu_ij^2)/rhobar_ij
+//!   dv_i/dt -= sum_j m_j Pi_ij g_ij,  de_i/dt += (1/2) sum_j m_j Pi_ij v_ij.g_ij
+//! ```
+//!
 //! Each term is switched on only by the physics given to the engine: the main pair loop is
-//! generic over two `const bool` flags (viscosity, conduction) chosen once per evaluation,
-//! and the velocity- and temperature-gradient passes run only when their term is on, so
-//! what is off costs no pair work. Gravity and damping are per-particle additions after the
+//! generic over `const` flags (viscous operator, conduction, artificial viscosity) chosen
+//! once per evaluation, and the velocity- and temperature-gradient passes run only when
+//! their term needs them, so what is off costs no pair work. Gravity and damping are per-particle additions after the
 //! pair loop, skipped when absent.
 
 use crate::eos::{AnyEos, EquationOfState};
@@ -214,6 +226,23 @@ impl ThermalEos for AnyThermalEos {
     }
 }
 
+/// How the Newtonian viscous force is discretised.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ViscousOperator {
+    /// Hoover's symmetric form: the velocity gradient by the SPH gradient, then the stress
+    /// `tau` inside the symmetric motion equation. Exact for the isomorphisms, conserves
+    /// angular momentum; but the SPH gradient of the row mode `v = (-1)^row` is exactly zero
+    /// on a lattice, so that mode (and, slowly, its neighbours) is never damped.
+    #[default]
+    TwoPass,
+    /// One pair sum for the second derivative (Morris et al. 1997 for shear; Espanol and
+    /// Revenga 2003 for the general form): along `v_ij` and `r_ij` with the weight
+    /// `w'(r)/r`, with the pair's lost kinetic energy shared as heat. Its symbol grows
+    /// monotonically to the shortest wavelength, so the lattice-scale modes are damped
+    /// fastest. Linear and angular momentum: linear only.
+    OnePass,
+}
+
 /// Newtonian viscosity coefficients.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Viscosity {
@@ -221,6 +250,50 @@ pub struct Viscosity {
     pub shear: f64,
     /// Bulk viscosity `eta_V >= 0`.
     pub bulk: f64,
+    /// The discretisation.
+    pub operator: ViscousOperator,
+}
+
+impl Viscosity {
+    /// Two-pass (Hoover's symmetric form) viscosity.
+    pub fn two_pass(shear: f64, bulk: f64) -> Self {
+        Self { shear, bulk, operator: ViscousOperator::TwoPass }
+    }
+
+    /// The one-pass pair weights `(a, b)` in `D` dimensions: the pair sum
+    /// `2 sum_j m_j/(rho_i rho_j) (w'/r) [a v_ij + b (e_ij . v_ij) e_ij]` tends to
+    /// `(1/rho) [a' lap v + b'/(D+2) (lap v + 2 grad div v)]`, using the lattice moments
+    /// `-sum V w'/r x_a x_b = delta_ab` and its fourth-moment isotropy; matching
+    /// `div tau = eta lap v + (eta (1 - 2/D) + eta_V) grad div v` gives
+    /// `b = (D+2)/2 (eta (1 - 2/D) + eta_V)`, `a = eta - b/(D+2)`. (In 2D without bulk
+    /// viscosity, Morris's form: `a = eta`, `b = 0`.)
+    pub fn one_pass_weights(&self, dimension: usize) -> (f64, f64) {
+        let d = dimension as f64;
+        let b = 0.5 * (d + 2.0) * (self.shear * (1.0 - 2.0 / d) + self.bulk);
+        (self.shear - b / (d + 2.0), b)
+    }
+}
+
+/// Monaghan's artificial viscosity (Monaghan and Gingold 1983; Monaghan 1992), a pair
+/// pressure `Pi_ij` acting only between approaching particles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArtificialViscosity {
+    /// The linear (bulk-viscosity-like) coefficient, `>= 0` (usually 1).
+    pub alpha: f64,
+    /// The quadratic (von Neumann-Richtmyer) coefficient, `>= 0` (usually 2).
+    pub beta: f64,
+    /// Keeps `mu_ij` finite for close pairs: `r^2 + epsilon hs^2`, `> 0` (usually 0.01).
+    pub epsilon: f64,
+}
+
+impl ArtificialViscosity {
+    /// The smoothing length in `mu_ij` for a Lucy support `h`: `h/2`. Monaghan's `h` is
+    /// that of kernels with support `2h` (the cubic spline), so `h/2` gives the same
+    /// support; it also nearly matches the second moment (the 1D Lucy kernel's variance is
+    /// `2 h^2/21`, the cubic spline's `h_M^2/3`, equal at `h_M = 0.53 h`).
+    pub fn smoothing_length(support: f64) -> f64 {
+        0.5 * support
+    }
 }
 
 /// Which terms beyond pressure the engine includes; `None` is off (and costs nothing).
@@ -234,11 +307,13 @@ pub struct ContinuumPhysics<const D: usize> {
     pub gravity: Option<Vector<D>>,
     /// A drag `-v/tau_damp` (energy is not conserved while it is on).
     pub damping_time: Option<f64>,
+    /// Monaghan's artificial viscosity, for shocks.
+    pub artificial_viscosity: Option<ArtificialViscosity>,
 }
 
 impl<const D: usize> Default for ContinuumPhysics<D> {
     fn default() -> Self {
-        Self { viscosity: None, conductivity: None, gravity: None, damping_time: None }
+        Self { viscosity: None, conductivity: None, gravity: None, damping_time: None, artificial_viscosity: None }
     }
 }
 
@@ -251,6 +326,30 @@ impl<const D: usize> ContinuumPhysics<D> {
             }
             if !(v.bulk.is_finite() && v.bulk >= 0.0) {
                 return Err(CoreError::invalid("model.viscosity.bulk", format!("a finite bulk viscosity >= 0, got {}", v.bulk)));
+            }
+            // The one-pass pair weight across e_ij is `a`; a negative one would make the
+            // transverse velocity difference grow (and heat negative).
+            let (a, _) = v.one_pass_weights(D);
+            if v.operator == ViscousOperator::OnePass && D >= 2 && a < 0.0 {
+                return Err(CoreError::invalid(
+                    "model.viscosity.bulk",
+                    format!(
+                        "at most {} x the shear viscosity with the one-pass operator in {D}D (its transverse pair weight eta - b/(D+2) must be >= 0), got bulk {} with shear {}",
+                        (0.5 + 1.0 / D as f64) * 2.0,
+                        v.bulk,
+                        v.shear
+                    ),
+                ));
+            }
+        }
+        if let Some(av) = self.artificial_viscosity {
+            for (name, value) in [("alpha", av.alpha), ("beta", av.beta)] {
+                if !(value.is_finite() && value >= 0.0) {
+                    return Err(CoreError::invalid(format!("model.artificial_viscosity.{name}"), format!("a finite coefficient >= 0, got {value}")));
+                }
+            }
+            if !(av.epsilon.is_finite() && av.epsilon > 0.0) {
+                return Err(CoreError::invalid("model.artificial_viscosity.epsilon", format!("a finite epsilon > 0, got {}", av.epsilon)));
             }
         }
         if let Some(k) = self.conductivity
@@ -344,8 +443,24 @@ struct Work<const D: usize> {
     stress_over_rho2: Vec<Matrix<D>>,
     temperature_gradient: Vec<Vector<D>>,
     flux_over_rho2: Vec<Vector<D>>,
+    /// Filled only when the artificial viscosity is on.
+    sound_speed: Vec<f64>,
     terms: Vec<Terms<D>>,
 }
+
+/// The pair loop's coefficients of the optional terms (unused ones are ignored).
+#[derive(Clone, Copy, Debug, Default)]
+struct PairCoefficients {
+    /// `2a`, `2b` of [`Viscosity::one_pass_weights`].
+    one_pass: (f64, f64),
+    /// `(alpha, beta, hs, epsilon hs^2)` of the artificial viscosity.
+    artificial: (f64, f64, f64, f64),
+}
+
+/// Which viscous term the pair loop carries (a `const` parameter of it).
+const VISCOUS_OFF: u8 = 0;
+const VISCOUS_TWO_PASS: u8 = 1;
+const VISCOUS_ONE_PASS: u8 = 2;
 
 /// What an image wall holds its side of the fluid at.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -506,7 +621,11 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
     pub fn describe(&self) -> String {
         let mut text = format!("SPAM continuum, {}, kernel support h = {}", self.eos.describe(), self.kernel.support());
         if let Some(v) = self.physics.viscosity {
-            text.push_str(&format!(", viscosity eta = {}, eta_V = {}", v.shear, v.bulk));
+            let operator = match v.operator {
+                ViscousOperator::TwoPass => "two-pass",
+                ViscousOperator::OnePass => "one-pass",
+            };
+            text.push_str(&format!(", viscosity eta = {}, eta_V = {} ({operator})", v.shear, v.bulk));
         }
         if let Some(k) = self.physics.conductivity {
             text.push_str(&format!(", conduction kappa = {k}"));
@@ -516,6 +635,12 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
         }
         if let Some(t) = self.physics.damping_time {
             text.push_str(&format!(", damping time {t}"));
+        }
+        if let Some(av) = self.physics.artificial_viscosity {
+            text.push_str(&format!(
+                ", artificial viscosity alpha = {}, beta = {}, epsilon = {} (hs = h/2)",
+                av.alpha, av.beta, av.epsilon
+            ));
         }
         text
     }
@@ -588,6 +713,19 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
                 value: 0.125 * rho_min * h * h / (v.shear + v.bulk),
             });
         }
+        if let Some(av) = self.physics.artificial_viscosity
+            && c2_max > 0.0
+        {
+            // Monaghan (1992): 0.3 hs/(c + 1.2 (alpha c + beta max mu)), with max mu ~ the
+            // largest approach speed, at most 2 v_max.
+            let v_max = state.velocities.iter().map(|v| v.norm()).fold(0.0f64, f64::max);
+            let c = c2_max.sqrt();
+            limits.push(TimeStepLimit {
+                name: "artificial-viscosity",
+                formula: "0.3 (h/2)/(c_max + 1.2 (alpha c_max + 2 beta v_max))",
+                value: 0.3 * ArtificialViscosity::smoothing_length(h) / (c + 1.2 * (av.alpha * c + 2.0 * av.beta * v_max)),
+            });
+        }
         if let Some(k) = self.physics.conductivity
             && k > 0.0
         {
@@ -602,7 +740,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
 }
 
 impl<const D: usize> Work<D> {
-    fn thermodynamics<E: ThermalEos>(&mut self, eos: &E, state: &ParticleState<D>) -> Result<()> {
+    fn thermodynamics<E: ThermalEos>(&mut self, eos: &E, state: &ParticleState<D>, sound: bool) -> Result<()> {
         let n = state.len();
         self.pressure_over_rho2.resize(n, 0.0);
         self.temperature.resize(n, 0.0);
@@ -629,6 +767,12 @@ impl<const D: usize> Work<D> {
             self.pressure_over_rho2[i] = p;
             self.temperature[i] = eos.temperature(rho, e);
             self.volume[i] = state.masses[i] / rho;
+        }
+        if sound {
+            self.sound_speed.resize(n, 0.0);
+            for (c, (&rho, &e)) in self.sound_speed.iter_mut().zip(state.density.iter().zip(&state.specific_energy)) {
+                *c = eos.sound_speed_squared(rho, e).max(0.0).sqrt();
+            }
         }
         Ok(())
     }
@@ -681,23 +825,50 @@ impl<const D: usize> Work<D> {
     }
 
     /// The main pair loop, monomorphised per combination of terms.
-    fn pair_terms<const VISCOUS: bool, const HEAT: bool, K: WeightFunction>(&mut self, kernel: &K, list: &NeighbourList<D>, state: &ParticleState<D>) {
-        let (m, v) = (&state.masses, &state.velocities);
+    fn pair_terms<const VISCOUS: u8, const HEAT: bool, const ARTIFICIAL: bool, K: WeightFunction>(
+        &mut self,
+        kernel: &K,
+        list: &NeighbourList<D>,
+        state: &ParticleState<D>,
+        coefficients: PairCoefficients,
+    ) {
+        let (m, v, rho) = (&state.masses, &state.velocities, &state.density);
         let (p, s, q) = (&self.pressure_over_rho2, &self.stress_over_rho2, &self.flux_over_rho2);
+        let c = &self.sound_speed;
+        let (a2, b2) = coefficients.one_pass;
+        let (alpha, beta, hs, eps_hs2) = coefficients.artificial;
         sum_pair_terms(
             list,
             &state.positions,
             |i, j, d, r2| {
-                let g = *d * kernel.derivative_over_r_r2(r2);
+                let w_over_r = kernel.derivative_over_r_r2(r2);
+                let g = *d * w_over_r;
                 let mj = m[j];
                 let pp = p[i] + p[j];
                 let dv = v[i] - v[j];
                 let mut acceleration = g * (-(mj * pp));
                 let mut energy_rate = 0.5 * (mj * pp) * dv.dot(&g);
-                if VISCOUS {
+                if VISCOUS == VISCOUS_TWO_PASS {
                     let sg = (s[i] + s[j]) * g;
                     acceleration += sg * mj;
                     energy_rate -= 0.5 * mj * dv.dot(&sg);
+                }
+                if VISCOUS == VISCOUS_ONE_PASS {
+                    // K_ij = (2/(rho_i rho_j)) (w'/r) [a I + b e e] (<= 0): the pair's
+                    // kinetic-energy loss m_i m_j v_ij.K.v_ij is shared equally as heat.
+                    let weight = mj * w_over_r / (rho[i] * rho[j]);
+                    let along = if r2 > 0.0 { dv.dot(d) / r2 } else { 0.0 };
+                    acceleration += (dv * a2 + *d * (b2 * along)) * weight;
+                    energy_rate -= 0.5 * weight * (a2 * dv.dot(&dv) + b2 * along * dv.dot(d));
+                }
+                if ARTIFICIAL {
+                    let approach = dv.dot(d);
+                    if approach < 0.0 {
+                        let mu = hs * approach / (r2 + eps_hs2);
+                        let pi = (-alpha * 0.5 * (c[i] + c[j]) * mu + beta * mu * mu) / (0.5 * (rho[i] + rho[j]));
+                        acceleration -= g * (mj * pi);
+                        energy_rate += 0.5 * mj * pi * dv.dot(&g);
+                    }
                 }
                 if HEAT {
                     energy_rate -= mj * (q[i] + q[j]).dot(&g);
@@ -716,14 +887,44 @@ impl<const D: usize> Work<D> {
         kernel: &K,
         list: &NeighbourList<D>,
         state: &ParticleState<D>,
-        viscous: bool,
-        heat: bool,
+        physics: &ContinuumPhysics<D>,
     ) {
-        match (viscous, heat) {
-            (false, false) => self.pair_terms::<false, false, K>(kernel, list, state),
-            (true, false) => self.pair_terms::<true, false, K>(kernel, list, state),
-            (false, true) => self.pair_terms::<false, true, K>(kernel, list, state),
-            (true, true) => self.pair_terms::<true, true, K>(kernel, list, state),
+        let mut coefficients = PairCoefficients::default();
+        let viscous = match physics.viscosity {
+            None => VISCOUS_OFF,
+            Some(v) if v.operator == ViscousOperator::TwoPass => VISCOUS_TWO_PASS,
+            Some(v) => {
+                let (a, b) = v.one_pass_weights(D);
+                coefficients.one_pass = (2.0 * a, 2.0 * b);
+                VISCOUS_ONE_PASS
+            }
+        };
+        if let Some(av) = physics.artificial_viscosity {
+            let hs = ArtificialViscosity::smoothing_length(kernel.support());
+            coefficients.artificial = (av.alpha, av.beta, hs, av.epsilon * hs * hs);
+        }
+        let heat = physics.conductivity.is_some();
+        match viscous {
+            VISCOUS_TWO_PASS => self.pair_terms_heat::<VISCOUS_TWO_PASS, K>(kernel, list, state, heat, coefficients, physics),
+            VISCOUS_ONE_PASS => self.pair_terms_heat::<VISCOUS_ONE_PASS, K>(kernel, list, state, heat, coefficients, physics),
+            _ => self.pair_terms_heat::<VISCOUS_OFF, K>(kernel, list, state, heat, coefficients, physics),
+        }
+    }
+
+    fn pair_terms_heat<const VISCOUS: u8, K: WeightFunction>(
+        &mut self,
+        kernel: &K,
+        list: &NeighbourList<D>,
+        state: &ParticleState<D>,
+        heat: bool,
+        coefficients: PairCoefficients,
+        physics: &ContinuumPhysics<D>,
+    ) {
+        match (heat, physics.artificial_viscosity.is_some()) {
+            (false, false) => self.pair_terms::<VISCOUS, false, false, K>(kernel, list, state, coefficients),
+            (true, false) => self.pair_terms::<VISCOUS, true, false, K>(kernel, list, state, coefficients),
+            (false, true) => self.pair_terms::<VISCOUS, false, true, K>(kernel, list, state, coefficients),
+            (true, true) => self.pair_terms::<VISCOUS, true, true, K>(kernel, list, state, coefficients),
         }
     }
 }
@@ -831,16 +1032,19 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
             self.compute_density(state)?;
         }
         let n = state.len();
-        let viscosity = self.physics.viscosity;
-        let conductivity = self.physics.conductivity;
+        let physics = self.physics;
+        // Only the two-pass operator needs the velocity-gradient pass.
+        let two_pass = physics.viscosity.filter(|v| v.operator == ViscousOperator::TwoPass);
+        let conductivity = physics.conductivity;
+        let sound = physics.artificial_viscosity.is_some();
         let Self { eos, kernel, neighbourhood, work, walls, ghosts, .. } = self;
         match (walls.as_ref(), ghosts.as_deref_mut()) {
             (Some(walls), Some(ghosts)) => {
                 ghosts.build(state, walls, kernel)?;
                 ghosts.fill_images(eos, walls);
-                work.thermodynamics(eos, &ghosts.state)?;
+                work.thermodynamics(eos, &ghosts.state, sound)?;
                 let ext = &ghosts.state;
-                if let Some(visc) = viscosity {
+                if let Some(visc) = two_pass {
                     work.velocity_gradient(kernel, &ghosts.list, ext);
                     ghosts.mirror_velocity_gradients(&mut work.velocity_gradient, walls.axis);
                     work.viscous_stress_from_gradient(ext, visc);
@@ -851,14 +1055,14 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                     work.heat_flux_from_gradient(ext, kappa);
                 }
                 work.terms.resize(ext.len(), Terms::zero());
-                work.run_pair_terms(kernel, &ghosts.list, ext, viscosity.is_some(), conductivity.is_some());
+                work.run_pair_terms(kernel, &ghosts.list, ext, &physics);
                 // The real particles' densities include their images.
                 state.density[..n].copy_from_slice(&ext.density[..n]);
             }
             _ => {
-                work.thermodynamics(eos, state)?;
+                work.thermodynamics(eos, state, sound)?;
                 let list = &neighbourhood.list;
-                if let Some(visc) = viscosity {
+                if let Some(visc) = two_pass {
                     work.velocity_gradient(kernel, list, state);
                     work.viscous_stress_from_gradient(state, visc);
                 }
@@ -867,7 +1071,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                     work.heat_flux_from_gradient(state, kappa);
                 }
                 work.terms.resize(n, Terms::zero());
-                work.run_pair_terms(kernel, list, state, viscosity.is_some(), conductivity.is_some());
+                work.run_pair_terms(kernel, list, state, &physics);
             }
         }
         rates.accelerations.resize(n, Vector::<D>::zeros());
@@ -904,6 +1108,10 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
 
     fn evolves_specific_energy(&self) -> bool {
         true
+    }
+
+    fn conserves_energy(&self) -> bool {
+        self.physics.damping_time.is_none()
     }
 
     /// The box and list: the trait's provided methods apply the walls right after each

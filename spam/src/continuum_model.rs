@@ -3,7 +3,7 @@
 //! ```json
 //! {"kind": "continuum", "h": 3,
 //!  "eos": {"kind": "ideal-gas", "gamma": 2},
-//!  "viscosity": {"shear": 0.1, "bulk": 0},
+//!  "viscosity": {"shear": 0.1, "bulk": 0, "operator": "two-pass"},
 //!  "conduction": {"kappa": 0.1},
 //!  "gravity": [0, -0.01],
 //!  "damping": null,
@@ -15,6 +15,13 @@
 //!   `e = e(rho) + c_v T`: a barotropic fluid that carries heat).
 //! - `viscosity`, `conduction`, `gravity`, `damping` (`{"time": tau}`): each term is on only
 //!   when present (and not `null`). Gravity must be zero along periodic axes.
+//! - `viscosity.operator`: `"two-pass"` (default; Hoover's symmetric form, velocity gradient
+//!   then stress) or `"one-pass"` (one pair sum along `v_ij`, Morris et al. 1997 /
+//!   Espanol-Revenga 2003, which damps the lattice-scale row modes the two-pass form cannot;
+//!   bulk viscosity at most `(1 + 2/D)` times the shear).
+//! - `artificial_viscosity`: `{"alpha": 1, "beta": 2, "epsilon": 0.01}` (`epsilon` optional),
+//!   Monaghan's pair pressure between approaching particles, with `hs = h/2` in `mu_ij`;
+//!   absent: off.
 //! - `walls`: `{"axis": 1, "lower": {"velocity": [0, 0], "temperature": 1}, "upper": {...}}`,
 //!   image-particle walls at both ends of a `reflecting` axis (physics.md 7.1): particles
 //!   within `h` of a wall are mirrored across it with velocity `2 v_wall - v` and temperature
@@ -27,8 +34,8 @@
 //! at the initial state; a larger `dt` is refused with an error naming the limit.
 
 use crate::continuum::{
-    AnyThermalEos, CaloricBarotrope, ContinuumEngine, ContinuumPhysics, IdealGas, ImageWalls, InitialEnergy, Viscosity,
-    WallState,
+    AnyThermalEos, ArtificialViscosity, CaloricBarotrope, ContinuumEngine, ContinuumPhysics, IdealGas, ImageWalls,
+    InitialEnergy, Viscosity, ViscousOperator, WallState,
 };
 use crate::model::{EosSpec, model_kernel};
 use isomorph_core::kernel::Lucy;
@@ -80,6 +87,37 @@ pub struct ViscositySpec {
     /// Bulk viscosity `eta_V >= 0` (default 0).
     #[serde(default)]
     pub bulk: f64,
+    /// The discretisation (default two-pass).
+    #[serde(default)]
+    pub operator: ViscousOperatorSpec,
+}
+
+/// `model.viscosity.operator`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ViscousOperatorSpec {
+    /// Hoover's symmetric form.
+    #[default]
+    TwoPass,
+    /// One pair sum along `v_ij`.
+    OnePass,
+}
+
+/// `model.artificial_viscosity`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArtificialViscositySpec {
+    /// Linear coefficient `>= 0`.
+    pub alpha: f64,
+    /// Quadratic coefficient `>= 0`.
+    pub beta: f64,
+    /// `r^2 + epsilon hs^2` in `mu_ij`, `> 0` (default 0.01).
+    #[serde(default = "default_epsilon")]
+    pub epsilon: f64,
+}
+
+fn default_epsilon() -> f64 {
+    0.01
 }
 
 /// `model.conduction`.
@@ -159,6 +197,9 @@ pub struct ContinuumModel {
     /// A drag, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<DampingSpec>,
+    /// Monaghan's artificial viscosity, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub artificial_viscosity: Option<ArtificialViscositySpec>,
     /// Image-particle walls, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub walls: Option<WallsSpec>,
@@ -208,10 +249,20 @@ impl ContinuumModel {
             Some(g) => Some(from_slice::<D>(g)),
         };
         let physics = ContinuumPhysics {
-            viscosity: self.viscosity.map(|v| Viscosity { shear: v.shear, bulk: v.bulk }),
+            viscosity: self.viscosity.map(|v| Viscosity {
+                shear: v.shear,
+                bulk: v.bulk,
+                operator: match v.operator {
+                    ViscousOperatorSpec::TwoPass => ViscousOperator::TwoPass,
+                    ViscousOperatorSpec::OnePass => ViscousOperator::OnePass,
+                },
+            }),
             conductivity: self.conduction.map(|c| c.kappa),
             gravity,
             damping_time: self.damping.map(|d| d.time),
+            artificial_viscosity: self
+                .artificial_viscosity
+                .map(|a| ArtificialViscosity { alpha: a.alpha, beta: a.beta, epsilon: a.epsilon }),
         };
         physics.validate()?;
         Ok(physics)
@@ -275,6 +326,15 @@ mod tests {
         assert_eq!(ContinuumModel::from_value(&model.to_value())?, model);
         let physics = model.physics::<2>()?;
         assert_eq!(physics.conductivity, Some(0.1));
+        assert_eq!(physics.viscosity.map(|v| v.operator), Some(ViscousOperator::TwoPass), "two-pass is the default");
+        assert_eq!(physics.artificial_viscosity, None, "artificial viscosity is off unless given");
+        let with = ContinuumModel::from_value(&json!({"kind": "continuum", "h": 3, "eos": {"kind": "ideal-gas", "gamma": 2},
+            "viscosity": {"shear": 1, "operator": "one-pass"}, "artificial_viscosity": {"alpha": 1, "beta": 2},
+            "initial_temperature": 1.0}))?;
+        let physics = with.physics::<2>()?;
+        assert_eq!(physics.viscosity.map(|v| v.operator), Some(ViscousOperator::OnePass));
+        assert_eq!(physics.artificial_viscosity, Some(ArtificialViscosity { alpha: 1.0, beta: 2.0, epsilon: 0.01 }));
+        assert_eq!(ContinuumModel::from_value(&with.to_value())?, with);
         assert!(model.physics::<3>().is_err(), "gravity has 2 components");
         Ok(())
     }
@@ -311,6 +371,12 @@ mod tests {
             (base(json!({"eos": {"kind": "barotropic", "eos": {"kind": "lucy"}, "c_v": 0}})), "model.eos.c_v"),
             (base(json!({"initial_specific_energy": 1})), "not both"),
             (base(json!({"viscosity": {"shear": 1, "typo": 1}})), "unknown field"),
+            (base(json!({"viscosity": {"shear": 1, "operator": "three-pass"}})), "unknown variant"),
+            (base(json!({"viscosity": {"shear": 1, "bulk": 2.5, "operator": "one-pass"}})), "model.viscosity.bulk"),
+            (base(json!({"artificial_viscosity": {"alpha": -1, "beta": 2}})), "model.artificial_viscosity.alpha"),
+            (base(json!({"artificial_viscosity": {"alpha": 1, "beta": -2}})), "model.artificial_viscosity.beta"),
+            (base(json!({"artificial_viscosity": {"alpha": 1, "beta": 2, "epsilon": 0}})), "model.artificial_viscosity.epsilon"),
+            (base(json!({"artificial_viscosity": {"alpha": 1}})), "beta"),
             (base(json!({"extra": 1})), "unknown field"),
         ];
         for (value, needle) in cases {

@@ -52,7 +52,7 @@ fn ideal_gas() -> AnyThermalEos {
 
 fn viscous_conducting() -> ContinuumPhysics<2> {
     ContinuumPhysics {
-        viscosity: Some(Viscosity { shear: 0.5, bulk: 0.2 }),
+        viscosity: Some(Viscosity::two_pass(0.5, 0.2)),
         conductivity: Some(0.5),
         ..Default::default()
     }
@@ -188,7 +188,7 @@ fn pressure_only_path_moves_like_the_barotropic_engine() {
 #[test]
 fn a_time_step_above_a_stability_limit_is_refused_by_name() {
     let bx = SimulationBox::<2>::periodic(Vector::<2>::new(16.0, 16.0)).expect("box");
-    let physics = ContinuumPhysics { viscosity: Some(Viscosity { shear: 10.0, bulk: 0.0 }), ..Default::default() };
+    let physics = ContinuumPhysics { viscosity: Some(Viscosity::two_pass(10.0, 0.0)), ..Default::default() };
     let mut state = lattice_state([16, 16], 0.0, 1);
     // Viscous limit 0.125 rho h^2/eta ~ 0.113; the sound limit 0.25 h/c = 0.53 (c^2 = 2 e).
     let mut eng = engine(&bx, ideal_gas(), physics, InitialEnergy::SpecificEnergy(1.0), ListKind::Full)
@@ -227,7 +227,7 @@ fn conserves_in<const D: usize>(cells: [usize; D], steps: usize) {
     }
     let hood = Neighbourhood::new(bx, H, 0.3, ListKind::Full, None).expect("neighbourhood");
     let physics = ContinuumPhysics::<D> {
-        viscosity: Some(Viscosity { shear: 0.5, bulk: 0.2 }),
+        viscosity: Some(Viscosity::two_pass(0.5, 0.2)),
         conductivity: Some(0.5),
         ..Default::default()
     };
