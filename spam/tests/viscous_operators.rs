@@ -248,3 +248,22 @@ fn the_bad_scene_names_a_negative_alpha() {
     let err = ContinuumModel::from_value(&scene["model"]).and_then(|m| m.physics::<2>()).expect_err("negative alpha");
     assert!(err.to_string().contains("model.artificial_viscosity.alpha"), "{err}");
 }
+
+#[test]
+fn a_time_step_above_the_artificial_viscosity_limit_is_refused_by_name() {
+    let (mut state, bx) = block::<2>([16, 16], 1.0, 3);
+    let physics = ContinuumPhysics::<2> { artificial_viscosity: Some(MONAGHAN), ..Default::default() };
+    let limit = {
+        let mut eng = engine(&bx, physics);
+        eng.prepare(&mut state).expect("prepare");
+        let limits = eng.time_step_limits(&state);
+        assert_eq!(limits.iter().map(|l| l.name).collect::<Vec<_>>(), ["sound", "artificial-viscosity"]);
+        // Monaghan's limit is the tighter one once the flow is near sonic.
+        assert!(limits[1].value < limits[0].value, "{limits:?}");
+        limits[1].value
+    };
+    let mut too_long = engine(&bx, physics).with_time_step_check(1.01 * limit);
+    let err = too_long.prepare(&mut state.clone()).expect_err("dt above the limit");
+    assert!(err.to_string().contains("artificial-viscosity"), "{err}");
+    engine(&bx, physics).with_time_step_check(0.99 * limit).prepare(&mut state.clone()).expect("dt below the limit");
+}
