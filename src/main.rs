@@ -165,7 +165,7 @@ Examples:\n  isomorph fields out/trajectory.xyz --frame -1\n  isomorph fields ou
         json: bool,
     },
     /// Run built-in verification problems against their analytic answers.
-    #[command(long_about = "Run built-in verification problems (sound speeds, a shear wave's and a temperature profile's decay) and compare each with its analytic answer: measured, expected, relative_error, passed.\n\n\
+    #[command(long_about = "Run built-in verification problems and compare each with its analytic answer: measured, expected, relative_error, passed. Sound speeds (ideal gas, barotropic), the decay of a shear wave and of a temperature profile, a hydrostatic column, Mach 2 colliding streams against Rankine-Hugoniot (artificial viscosity), Couette flow and steady conduction between image walls; `--list` gives each with its tolerance.\n\n\
 Examples:\n  isomorph validate --list\n  isomorph validate all\n  isomorph validate shear-wave --resolution 96 --json\n\n\
 Exits with an error if any problem fails its tolerance.")]
     Validate {

@@ -32,6 +32,7 @@ fn bad_continuum_scenes_name_what_is_wrong() {
         ("bad_gravity_periodic.json", "model.gravity[1]"),
         ("bad_no_initial_energy.json", "initial_temperature"),
         ("bad_unknown_field.json", "unknown field `bluk`"),
+        ("bad_negative_alpha.json", "model.artificial_viscosity.alpha"),
     ];
     for (file, needle) in cases {
         let out = fresh_dir(file);

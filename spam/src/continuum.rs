@@ -689,7 +689,8 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
     }
 
     /// The explicit stability limits for `state` (whose density is current): sound
-    /// `0.25 h/c_max`, viscous `0.125 rho_min h^2/(eta + eta_V)`, conductive
+    /// `0.25 h/c_max`, viscous `0.125 rho_min h^2/(eta + eta_V)` (0.1 for the one-pass
+    /// operator), conductive
     /// `0.1 rho_min c_v h^2/kappa` (physics.md 1.6), each only when its term is on.
     pub fn time_step_limits(&self, state: &ParticleState<D>) -> Vec<TimeStepLimit> {
         let h = self.kernel.support();
@@ -707,11 +708,14 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
         if let Some(v) = self.physics.viscosity
             && v.shear + v.bulk > 0.0
         {
-            limits.push(TimeStepLimit {
-                name: "viscous",
-                formula: "0.125 rho_min h^2/(eta + eta_V)",
-                value: 0.125 * rho_min * h * h / (v.shear + v.bulk),
-            });
+            // The one-pass operator damps the shortest waves fastest, at about 2.17 nu on the
+            // h = 3 lattice: at 0.125 rho h^2/eta that is dt times the rate 2.4, beyond velocity
+            // Verlet's limit of 2; 0.1 gives 1.95.
+            let (coefficient, formula) = match v.operator {
+                ViscousOperator::TwoPass => (0.125, "0.125 rho_min h^2/(eta + eta_V)"),
+                ViscousOperator::OnePass => (0.1, "0.1 rho_min h^2/(eta + eta_V) (one-pass)"),
+            };
+            limits.push(TimeStepLimit { name: "viscous", formula, value: coefficient * rho_min * h * h / (v.shear + v.bulk) });
         }
         if let Some(av) = self.physics.artificial_viscosity
             && c2_max > 0.0
