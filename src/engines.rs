@@ -96,7 +96,7 @@ pub fn build_engine_for<const D: usize>(
                         false
                     }
                 };
-                let hood = neighbourhood(scene, bx, model.h)?;
+                let hood = neighbourhood(scene, bx, model.cutoff())?;
                 let engine = model.build::<D>(hood, &scene.base_dir, Some(scene.dt), from_lattice)?;
                 let description = engine.describe();
                 return Ok(Engine { dynamics: Box::new(engine), description, kind });

@@ -286,12 +286,20 @@ impl<const D: usize, K: WeightFunction> AddOns<D, K> {
 
     /// The add-ons' energy at `positions` (a fresh pass; `list` valid for `positions`).
     pub fn energy(&mut self, list: &NeighbourList<D>, positions: &[Vector<D>], masses: &[f64]) -> f64 {
+        self.energy_of_first(list, positions, masses, positions.len())
+    }
+
+    /// The energy of the first `count` particles: each particle's share (half of each of
+    /// its pair terms, its own gradient term), summed over those only. With mirror images
+    /// after the real particles, this is the real half of the mirrored system's energy.
+    pub fn energy_of_first(&mut self, list: &NeighbourList<D>, positions: &[Vector<D>], masses: &[f64], count: usize) -> f64 {
         let n = positions.len();
+        let count = count.min(n);
         let mut total = 0.0;
         if let Some(core) = self.core {
             self.energy.resize(n, 0.0);
             sum_pair_scalars(list, positions, |_, _, r2| 0.5 * core.energy_r2(r2), &mut self.energy);
-            total += ordered_sum(&self.energy);
+            total += ordered_sum(&self.energy[..count]);
         }
         if let Some(gradient) = &self.gradient {
             compute_gradients(gradient, list, positions, masses, &mut self.g, &mut self.scratch_virial);
@@ -299,7 +307,7 @@ impl<const D: usize, K: WeightFunction> AddOns<D, K> {
             for (e, g) in self.energy.iter_mut().zip(&self.g) {
                 *e = 0.5 * gradient.c * g.norm_squared();
             }
-            total += ordered_sum(&self.energy);
+            total += ordered_sum(&self.energy[..count]);
         }
         total
     }

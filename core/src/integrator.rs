@@ -55,6 +55,14 @@ pub trait Dynamics<const D: usize> {
         false
     }
 
+    /// Whether the rates depend on the velocities or the specific energies (viscosity, an
+    /// energy equation), not on the positions alone. Velocity Verlet then evaluates them at
+    /// a predicted end-of-step velocity and energy, which keeps it second order; with
+    /// position-only rates it is the plain (symplectic) scheme.
+    fn rates_depend_on_velocity(&self) -> bool {
+        self.evolves_specific_energy()
+    }
+
     /// Whether the total energy of [`observe`](Dynamics::observe) is a constant of the
     /// motion (false while a drag is on): runs check its drift only then.
     fn conserves_energy(&self) -> bool {
@@ -256,7 +264,19 @@ impl<const D: usize> Integrator<D> {
         kick_scalar(&mut state.specific_energy, &self.rates.energy_rates, half);
         drift(&mut state.positions, &state.velocities, dt);
         dynamics.after_drift(state)?;
-        dynamics.compute_rates(state, &mut self.rates)?;
+        if dynamics.rates_depend_on_velocity() {
+            // Rates that depend on v (or e) evaluated at the half-step v are first-order
+            // wrong; at the predicted v(t+dt) = v(t+dt/2) + a(t) dt/2 the error is O(dt^2).
+            self.half_velocities.clone_from(&state.velocities);
+            self.half_energies.clone_from(&state.specific_energy);
+            kick(&mut state.velocities, &self.rates.accelerations, half);
+            kick_scalar(&mut state.specific_energy, &self.rates.energy_rates, half);
+            dynamics.compute_rates(state, &mut self.rates)?;
+            state.velocities.clone_from(&self.half_velocities);
+            state.specific_energy.clone_from(&self.half_energies);
+        } else {
+            dynamics.compute_rates(state, &mut self.rates)?;
+        }
         kick(&mut state.velocities, &self.rates.accelerations, half);
         kick_scalar(&mut state.specific_energy, &self.rates.energy_rates, half);
         self.rates_current = true;

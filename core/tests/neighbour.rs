@@ -15,9 +15,11 @@ const SKIN: f64 = 0.25;
 const REACH: f64 = CUTOFF + SKIN;
 
 fn boundary(code: u8) -> Boundary {
-    match code % 3 {
+    match code % 5 {
         0 => Boundary::Periodic,
         1 => Boundary::Open,
+        2 => Boundary::ReflectingLower,
+        3 => Boundary::ReflectingUpper,
         _ => Boundary::Reflecting,
     }
 }
@@ -43,6 +45,8 @@ fn configuration<const D: usize>(
                 match boundaries[a] {
                     Boundary::Periodic => lo - 0.25 * SKIN + rng.uniform() * (l + 0.5 * SKIN),
                     Boundary::Reflecting => lo + rng.uniform() * l,
+                    Boundary::ReflectingLower => lo + rng.uniform() * (l + 1.0),
+                    Boundary::ReflectingUpper => lo - 1.0 + rng.uniform() * (l + 1.0),
                     Boundary::Open => lo - 1.0 + rng.uniform() * (l + 2.0),
                 }
             })
@@ -158,7 +162,7 @@ proptest! {
     /// Small boxes: 2 or 3 cells per periodic axis, any mix of boundaries, 2D.
     #[test]
     fn small_boxes_2d(
-        codes in prop::array::uniform2(0u8..3),
+        codes in prop::array::uniform2(0u8..5),
         factors in prop::array::uniform2(2.0001f64..3.999),
         lower in prop::array::uniform2(-5.0f64..5.0),
         n in 0usize..90,
@@ -172,7 +176,7 @@ proptest! {
     /// Small boxes in 3D.
     #[test]
     fn small_boxes_3d(
-        codes in prop::array::uniform3(0u8..3),
+        codes in prop::array::uniform3(0u8..5),
         factors in prop::array::uniform3(2.0001f64..3.999),
         lower in prop::array::uniform3(-5.0f64..5.0),
         n in 0usize..120,
@@ -186,7 +190,7 @@ proptest! {
     /// Larger boxes (many cells, coarsened grids on open axes) and denser systems, 2D.
     #[test]
     fn larger_boxes_2d(
-        codes in prop::array::uniform2(0u8..3),
+        codes in prop::array::uniform2(0u8..5),
         factors in prop::array::uniform2(2.0001f64..12.0),
         n in 50usize..400,
         seed in any::<u64>(),
@@ -214,7 +218,7 @@ proptest! {
     /// whenever it rebuilds.
     #[test]
     fn kept_list_stays_valid_over_a_walk(
-        codes in prop::array::uniform2(0u8..3),
+        codes in prop::array::uniform2(0u8..5),
         factors in prop::array::uniform2(2.0001f64..5.0),
         n in 2usize..80,
         seed in any::<u64>(),

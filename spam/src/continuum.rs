@@ -35,6 +35,7 @@
 //! pair loop, skipped when absent.
 
 use crate::eos::{AnyEos, EquationOfState};
+use isomorph_core::addons::AddOns;
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates};
 use isomorph_core::geometry::{Boundary, SimulationBox};
 use isomorph_core::kernel::WeightFunction;
@@ -431,6 +432,7 @@ pub struct ContinuumEngine<const D: usize, E: ThermalEos, K: WeightFunction> {
     work: Work<D>,
     walls: Option<ImageWalls<D>>,
     ghosts: Option<Box<Ghosts<D>>>,
+    addons: AddOns<D, K>,
 }
 
 /// Per-particle work arrays of one evaluation.
@@ -467,21 +469,36 @@ const VISCOUS_ONE_PASS: u8 = 2;
 pub struct WallState<const D: usize> {
     /// The wall's velocity (images get `2 v_wall - v`: no slip).
     pub velocity: Vector<D>,
+    /// A free-slip wall instead: images get the mirrored velocity `R v` (tangential kept,
+    /// normal reversed), so reals and images are one mirror-symmetric fluid, and a particle
+    /// reflected at the wall simply trades places with its image: an inviscid fluid on such
+    /// a wall conserves energy to the integrator's order. `velocity` must then be zero.
+    pub slip: bool,
     /// The wall's temperature (images get `2 T_wall - T`), or `None` for an adiabatic wall
     /// (images keep `T`).
     pub temperature: Option<f64>,
 }
 
-/// Image-particle walls at both ends of one axis (physics.md 7.1): every particle within
-/// `h` of a wall has a mirror image across it, which enters the sums of the real particles.
+/// Image-particle walls at one or both ends of one axis (physics.md 7.1): every particle
+/// within `h` of a wall has a mirror image across it, which enters the sums of the real
+/// particles.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImageWalls<const D: usize> {
-    /// The axis (its box boundary must be `reflecting`, which keeps particles inside).
+    /// The axis (its box boundary must have a reflecting wall at each end that has images,
+    /// which keeps particles inside).
     pub axis: usize,
-    /// The wall at the lower end.
-    pub lower: WallState<D>,
-    /// The wall at the upper end.
-    pub upper: WallState<D>,
+    /// The wall at the lower end, if it has images.
+    pub lower: Option<WallState<D>>,
+    /// The wall at the upper end, if it has images.
+    pub upper: Option<WallState<D>>,
+}
+
+impl<const D: usize> ImageWalls<D> {
+    /// The wall at the upper end (`true`) or the lower.
+    #[inline]
+    pub fn side(&self, upper: bool) -> Option<&WallState<D>> {
+        if upper { self.upper.as_ref() } else { self.lower.as_ref() }
+    }
 }
 
 /// The real particles followed by their images, with a list over them.
@@ -543,30 +560,72 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
             work: Work::default(),
             walls: None,
             ghosts: None,
+            addons: AddOns::none(),
         })
     }
 
-    /// The engine with image-particle walls. The walls' axis must be `reflecting` in the
-    /// box, and wall temperatures finite and `> 0`.
+    /// The engine with Hamiltonian add-ons (the core potential against pairing and
+    /// interpenetration, the density-gradient surface energy; [`isomorph_core::addons`]),
+    /// whose forces act on the real particles from reals and wall images alike. The
+    /// density-gradient term needs each image's full neighbourhood, which the images (only
+    /// those within reach of a wall) do not have, so it is refused with image walls.
+    pub fn with_addons(mut self, addons: AddOns<D, K>) -> Result<Self> {
+        self.neighbourhood.require_range(addons.range(), "the add-ons' range")?;
+        if addons.gradient().is_some() && self.walls.is_some() {
+            return Err(CoreError::invalid(
+                "model.gradient",
+                "no density-gradient add-on together with image walls (an image's gradient needs neighbours beyond the images kept); use the core add-on, or reflecting walls without images",
+            ));
+        }
+        self.addons = addons;
+        Ok(self)
+    }
+
+    /// The Hamiltonian add-ons.
+    pub fn addons(&self) -> &AddOns<D, K> {
+        &self.addons
+    }
+
+    /// The engine with image-particle walls. The walls' axis must have a reflecting wall in
+    /// the box at each end that has images (`reflecting`, or `reflecting-lower` for a floor
+    /// alone), and wall temperatures must be finite and `> 0`.
     pub fn with_image_walls(mut self, walls: ImageWalls<D>) -> Result<Self> {
         let axis = walls.axis;
+        if self.addons.gradient().is_some() {
+            return Err(CoreError::invalid(
+                "model.gradient",
+                "no density-gradient add-on together with image walls (an image's gradient needs neighbours beyond the images kept); use the core add-on, or reflecting walls without images",
+            ));
+        }
         if axis >= D {
             return Err(CoreError::invalid("model.walls.axis", format!("an axis below {D}, got {axis}")));
         }
-        if self.neighbourhood.bx.boundaries()[axis] != Boundary::Reflecting {
+        let boundary = self.neighbourhood.bx.boundaries()[axis];
+        let fits = (walls.lower.is_none() || boundary.has_lower_wall()) && (walls.upper.is_none() || boundary.has_upper_wall());
+        if walls.lower.is_none() && walls.upper.is_none() {
+            return Err(CoreError::invalid("model.walls", "a `lower` or an `upper` wall (or both), got neither"));
+        }
+        if !fits {
             return Err(CoreError::invalid(
                 "model.walls.axis",
                 format!(
-                    "an axis whose box boundary is `reflecting` (image walls on a periodic or open axis make no sense); axis {axis} is {:?}",
-                    self.neighbourhood.bx.boundaries()[axis]
+                    "an axis whose box boundary has a reflecting wall at each end with images (`reflecting`, `reflecting-lower` for a lower wall alone, `reflecting-upper` for an upper one; image walls on a periodic or open end make no sense); axis {axis} is {}",
+                    serde_json::to_string(&boundary).unwrap_or_default()
                 ),
             ));
         }
         for (name, wall) in [("lower", walls.lower), ("upper", walls.upper)] {
+            let Some(wall) = wall else { continue };
             if let Some(t) = wall.temperature
                 && !(t.is_finite() && t > 0.0)
             {
                 return Err(CoreError::invalid(format!("model.walls.{name}.temperature"), format!("a finite wall temperature > 0, got {t}")));
+            }
+            if wall.slip && wall.velocity.iter().any(|&c| c != 0.0) {
+                return Err(CoreError::invalid(
+                    format!("model.walls.{name}.velocity"),
+                    format!("no velocity on a slip wall (it exerts no tangential stress, so its motion has no effect), got {:?}", wall.velocity.as_slice()),
+                ));
             }
             if wall.velocity.iter().any(|c| !c.is_finite()) || wall.velocity[axis] != 0.0 {
                 return Err(CoreError::invalid(
@@ -641,6 +700,10 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
                 ", artificial viscosity alpha = {}, beta = {}, epsilon = {} (hs = h/2)",
                 av.alpha, av.beta, av.epsilon
             ));
+        }
+        if !self.addons.is_empty() {
+            text.push_str(", ");
+            text.push_str(&self.addons.describe());
         }
         text
     }
@@ -941,14 +1004,16 @@ impl<const D: usize> Ghosts<D> {
         let axis = walls.axis;
         let lo = self.bx.lower()[axis];
         let hi = lo + self.bx.lengths()[axis];
-        let reach = kernel.support();
+        // Every interaction's range: the kernel's support, or the core add-on's if longer.
+        let reach = kernel.support().max(self.list.cutoff());
         let n = real.len();
         self.images.clear();
+        let (lower, upper) = (walls.lower.is_some(), walls.upper.is_some());
         for (i, x) in real.positions.iter().enumerate() {
-            if x[axis] - lo < reach {
+            if lower && x[axis] - lo < reach {
                 self.images.push((i, false));
             }
-            if hi - x[axis] < reach {
+            if upper && hi - x[axis] < reach {
                 self.images.push((i, true));
             }
         }
@@ -964,10 +1029,17 @@ impl<const D: usize> Ghosts<D> {
         ext.specific_energy.extend_from_slice(&real.specific_energy);
         for &(i, upper) in &self.images {
             let mut x = real.positions[i];
-            let wall = if upper { walls.upper } else { walls.lower };
+            let Some(wall) = walls.side(upper) else { continue };
             x[axis] = 2.0 * (if upper { hi } else { lo }) - x[axis];
             ext.positions.push(x);
-            ext.velocities.push(wall.velocity * 2.0 - real.velocities[i]);
+            let image_velocity = if wall.slip {
+                let mut v = real.velocities[i];
+                v[axis] = -v[axis];
+                v
+            } else {
+                wall.velocity * 2.0 - real.velocities[i]
+            };
+            ext.velocities.push(image_velocity);
             ext.masses.push(real.masses[i]);
             ext.specific_energy.push(real.specific_energy[i]);
         }
@@ -994,7 +1066,7 @@ impl<const D: usize> Ghosts<D> {
     fn fill_images<E: ThermalEos>(&mut self, eos: &E, walls: &ImageWalls<D>) {
         let n = self.state.len() - self.images.len();
         for (k, &(i, upper)) in self.images.iter().enumerate() {
-            let wall = if upper { walls.upper } else { walls.lower };
+            let Some(wall) = walls.side(upper) else { continue };
             if let Some(tw) = wall.temperature {
                 let rho = self.state.density[i];
                 let t = eos.temperature(rho, self.state.specific_energy[i]);
@@ -1003,13 +1075,23 @@ impl<const D: usize> Ghosts<D> {
         }
     }
 
-    /// The image of `v(x)` is `2 v_w - v(R x)`, so its gradient is `-(grad v) R`.
-    fn mirror_velocity_gradients(&self, gradients: &mut [Matrix<D>], axis: usize) {
+    /// The image of `v(x)` is `2 v_w - v(R x)` at a no-slip wall, so its gradient is
+    /// `-(grad v) R`; at a slip wall it is `R v(R x)`, gradient `R (grad v) R`.
+    fn mirror_velocity_gradients(&self, gradients: &mut [Matrix<D>], walls: &ImageWalls<D>) {
+        let axis = walls.axis;
         let n = self.state.len() - self.images.len();
-        for (k, &(i, _)) in self.images.iter().enumerate() {
-            let mut l = -gradients[i];
+        for (k, &(i, upper)) in self.images.iter().enumerate() {
+            let slip = walls.side(upper).is_some_and(|w| w.slip);
+            let mut l = gradients[i];
             for a in 0..D {
                 l[(a, axis)] = -l[(a, axis)];
+            }
+            if slip {
+                for b in 0..D {
+                    l[(axis, b)] = -l[(axis, b)];
+                }
+            } else {
+                l = -l;
             }
             gradients[n + k] = l;
         }
@@ -1020,7 +1102,7 @@ impl<const D: usize> Ghosts<D> {
     fn mirror_temperature_gradients(&self, gradients: &mut [Vector<D>], walls: &ImageWalls<D>) {
         let n = self.state.len() - self.images.len();
         for (k, &(i, upper)) in self.images.iter().enumerate() {
-            let wall = if upper { walls.upper } else { walls.lower };
+            let Some(wall) = walls.side(upper) else { continue };
             let mut g = gradients[i];
             g[walls.axis] = -g[walls.axis];
             gradients[n + k] = if wall.temperature.is_some() { -g } else { g };
@@ -1041,7 +1123,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
         let two_pass = physics.viscosity.filter(|v| v.operator == ViscousOperator::TwoPass);
         let conductivity = physics.conductivity;
         let sound = physics.artificial_viscosity.is_some();
-        let Self { eos, kernel, neighbourhood, work, walls, ghosts, .. } = self;
+        let Self { eos, kernel, neighbourhood, work, walls, ghosts, addons, .. } = self;
         match (walls.as_ref(), ghosts.as_deref_mut()) {
             (Some(walls), Some(ghosts)) => {
                 ghosts.build(state, walls, kernel)?;
@@ -1050,7 +1132,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                 let ext = &ghosts.state;
                 if let Some(visc) = two_pass {
                     work.velocity_gradient(kernel, &ghosts.list, ext);
-                    ghosts.mirror_velocity_gradients(&mut work.velocity_gradient, walls.axis);
+                    ghosts.mirror_velocity_gradients(&mut work.velocity_gradient, walls);
                     work.viscous_stress_from_gradient(ext, visc);
                 }
                 if let Some(kappa) = conductivity {
@@ -1060,6 +1142,9 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                 }
                 work.terms.resize(ext.len(), Terms::zero());
                 work.run_pair_terms(kernel, &ghosts.list, ext, &physics);
+                if !addons.is_empty() {
+                    addons.compute(&ghosts.list, &ext.positions, &ext.masses);
+                }
                 // The real particles' densities include their images.
                 state.density[..n].copy_from_slice(&ext.density[..n]);
             }
@@ -1076,6 +1161,9 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                 }
                 work.terms.resize(n, Terms::zero());
                 work.run_pair_terms(kernel, list, state, &physics);
+                if !addons.is_empty() {
+                    addons.compute(list, &state.positions, &state.masses);
+                }
             }
         }
         rates.accelerations.resize(n, Vector::<D>::zeros());
@@ -1083,6 +1171,11 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
         for ((a, r), t) in rates.accelerations.iter_mut().zip(rates.energy_rates.iter_mut()).zip(&work.terms) {
             *a = t.acceleration;
             *r = t.energy_rate;
+        }
+        if !self.addons.is_empty() {
+            for ((a, f), m) in rates.accelerations.iter_mut().zip(self.addons.forces()).zip(&state.masses) {
+                *a += *f / *m;
+            }
         }
         if let Some(g) = self.physics.gravity {
             for a in rates.accelerations.iter_mut() {
@@ -1107,7 +1200,19 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
             potential += ordered_sum(&gravitational);
         }
         let virial: Vec<f64> = self.work.terms.iter().zip(&state.masses).map(|(t, m)| t.virial * m).collect();
-        Ok(Evaluation { potential_energy: potential, virial: ordered_sum(&virial) })
+        let mut evaluation = Evaluation { potential_energy: potential, virial: ordered_sum(&virial) };
+        if !self.addons.is_empty() {
+            // Over reals and images (the last evaluation's), counting the reals' share.
+            let n = state.len();
+            let (list, ext) = match self.ghosts.as_deref() {
+                Some(g) if self.walls.is_some() => (&g.list, &g.state),
+                _ => (&self.neighbourhood.list, &*state),
+            };
+            let (positions, masses) = (ext.positions.clone(), ext.masses.clone());
+            evaluation.potential_energy += self.addons.energy_of_first(list, &positions, &masses, n);
+            evaluation.virial += self.addons.virial();
+        }
+        Ok(evaluation)
     }
 
     fn evolves_specific_energy(&self) -> bool {

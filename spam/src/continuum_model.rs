@@ -23,9 +23,11 @@
 //!   Monaghan's pair pressure between approaching particles, with `hs = h/2` in `mu_ij`;
 //!   absent: off.
 //! - `walls`: `{"axis": 1, "lower": {"velocity": [0, 0], "temperature": 1}, "upper": {...}}`,
-//!   image-particle walls at both ends of a `reflecting` axis (physics.md 7.1): particles
-//!   within `h` of a wall are mirrored across it with velocity `2 v_wall - v` and temperature
-//!   `2 T_wall - T` (no `temperature`: an adiabatic wall, images keep `T`).
+//!   image-particle walls at the ends of a walled axis (physics.md 7.1): particles within `h`
+//!   of a wall are mirrored across it with velocity `2 v_wall - v` and temperature
+//!   `2 T_wall - T` (no `temperature`: an adiabatic wall, images keep `T`). `"slip": true`
+//!   makes a free-slip wall (images get the mirrored velocity). An end left out has no
+//!   images (a floor alone: `"lower"` only, on a `reflecting-lower` axis).
 //! - `initial_temperature` or `initial_specific_energy` (at most one): how `e` starts; with
 //!   neither, `e` comes from the `initial_state` file's `specific_energy` column (a lattice
 //!   scene must give one).
@@ -38,6 +40,7 @@ use crate::continuum::{
     InitialEnergy, Viscosity, ViscousOperator, WallState,
 };
 use crate::model::{EosSpec, model_kernel};
+use isomorph_core::addons::{AddOns, CoreSpec, GradientSpec};
 use isomorph_core::kernel::Lucy;
 use isomorph_core::neighbourhood::Neighbourhood;
 use isomorph_core::vector::from_slice;
@@ -146,6 +149,10 @@ pub struct WallSpec {
     /// The wall's temperature (default: an adiabatic wall).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub temperature: Option<f64>,
+    /// A free-slip wall (images mirror the velocity; default false: no slip). Exclusive
+    /// with `velocity`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub slip: bool,
 }
 
 /// `model.walls`: image-particle walls at both ends of one `reflecting` axis.
@@ -154,10 +161,12 @@ pub struct WallSpec {
 pub struct WallsSpec {
     /// The axis (0, 1 or 2).
     pub axis: usize,
-    /// The wall at the lower end.
-    pub lower: WallSpec,
-    /// The wall at the upper end.
-    pub upper: WallSpec,
+    /// The wall at the lower end (absent: no images there).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower: Option<WallSpec>,
+    /// The wall at the upper end (absent: no images there).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<WallSpec>,
 }
 
 impl WallsSpec {
@@ -171,9 +180,11 @@ impl WallsSpec {
                 }
                 Some(v) => from_slice::<D>(v),
             };
-            Ok(WallState { velocity, temperature: w.temperature })
+            Ok(WallState { velocity, temperature: w.temperature, slip: w.slip })
         };
-        Ok(ImageWalls { axis: self.axis, lower: wall(&self.lower, "lower")?, upper: wall(&self.upper, "upper")? })
+        let lower = self.lower.as_ref().map(|w| wall(w, "lower")).transpose()?;
+        let upper = self.upper.as_ref().map(|w| wall(w, "upper")).transpose()?;
+        Ok(ImageWalls { axis: self.axis, lower, upper })
     }
 }
 
@@ -200,6 +211,12 @@ pub struct ContinuumModel {
     /// Monaghan's artificial viscosity, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub artificial_viscosity: Option<ArtificialViscositySpec>,
+    /// The core potential add-on, if any (against pairing; acts between reals and images).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub core: Option<CoreSpec>,
+    /// The density-gradient (surface-energy) add-on, if any (not with image walls).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gradient: Option<GradientSpec>,
     /// Image-particle walls, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub walls: Option<WallsSpec>,
@@ -237,6 +254,11 @@ impl ContinuumModel {
             obj.insert("kind".into(), "continuum".into());
         }
         value
+    }
+
+    /// The neighbour range the model needs: the kernel support or the core range.
+    pub fn cutoff(&self) -> f64 {
+        self.h.max(self.core.map_or(0.0, |c| c.sigma))
     }
 
     /// The physics it switches on, in `D` dimensions.
@@ -297,11 +319,12 @@ impl ContinuumModel {
         let kernel = model_kernel(D, self.h)?;
         let eos = self.eos.build(base_dir)?;
         let engine =
-            ContinuumEngine::new(eos, kernel, neighbourhood, self.physics::<D>()?, self.initial_energy(from_lattice)?)?;
+            ContinuumEngine::new(eos, kernel.clone(), neighbourhood, self.physics::<D>()?, self.initial_energy(from_lattice)?)?;
         let engine = match &self.walls {
             Some(w) => engine.with_image_walls(w.build::<D>()?)?,
             None => engine,
         };
+        let engine = engine.with_addons(AddOns::from_specs(self.core.as_ref(), self.gradient.as_ref(), &kernel)?)?;
         Ok(match dt {
             Some(dt) => engine.with_time_step_check(dt),
             None => engine,

@@ -256,8 +256,8 @@ fn conserves_energy_in_one_and_three_dimensions() {
 #[test]
 fn image_walls_refuse_periodic_axes_and_bad_wall_values() {
     use isomorph_spam::continuum::{ImageWalls, WallState};
-    let at_rest = WallState { velocity: Vector::<2>::zeros(), temperature: Some(1.0) };
-    let walls = ImageWalls { axis: 1, lower: at_rest, upper: at_rest };
+    let at_rest = WallState { velocity: Vector::<2>::zeros(), temperature: Some(1.0), slip: false };
+    let walls = ImageWalls { axis: 1, lower: Some(at_rest), upper: Some(at_rest) };
     let build = |boundaries: [Boundary; 2], walls: ImageWalls<2>| {
         let bx = SimulationBox::<2>::new(Vector::<2>::zeros(), Vector::<2>::new(16.0, 16.0), boundaries).expect("box");
         engine(&bx, ideal_gas(), ContinuumPhysics::default(), InitialEnergy::SpecificEnergy(1.0), ListKind::Full)
@@ -265,10 +265,10 @@ fn image_walls_refuse_periodic_axes_and_bad_wall_values() {
     };
     let err = build([Boundary::Periodic, Boundary::Periodic], walls).expect_err("periodic axis");
     assert!(err.to_string().contains("model.walls.axis"), "{err}");
-    let cold = ImageWalls { lower: WallState { temperature: Some(0.0), ..at_rest }, ..walls };
+    let cold = ImageWalls { lower: Some(WallState { temperature: Some(0.0), ..at_rest }), ..walls };
     let err = build([Boundary::Periodic, Boundary::Reflecting], cold).expect_err("T_wall = 0");
     assert!(err.to_string().contains("model.walls.lower.temperature"), "{err}");
-    let normal = ImageWalls { upper: WallState { velocity: Vector::<2>::new(0.0, 1.0), ..at_rest }, ..walls };
+    let normal = ImageWalls { upper: Some(WallState { velocity: Vector::<2>::new(0.0, 1.0), ..at_rest }), ..walls };
     let err = build([Boundary::Periodic, Boundary::Reflecting], normal).expect_err("normal wall velocity");
     assert!(err.to_string().contains("model.walls.upper.velocity"), "{err}");
     assert!(build([Boundary::Periodic, Boundary::Reflecting], walls).is_ok());
@@ -283,9 +283,9 @@ fn a_fluid_at_rest_between_image_walls_stays_at_rest() {
     let n = lattice.len();
     let mut state = ParticleState::new(lattice.positions(), vec![1.0; n]).expect("state");
     let eos = AnyThermalEos::Caloric(CaloricBarotrope { eos: AnyEos::Cubic(CubicFluid { rho0: 1.0 }), c_v: 1.0 });
-    let adiabatic = WallState { velocity: Vector::<2>::zeros(), temperature: None };
+    let adiabatic = WallState { velocity: Vector::<2>::zeros(), temperature: None, slip: false };
     let mut eng = engine(&bx, eos, viscous_conducting(), InitialEnergy::Temperature(1.0), ListKind::Full)
-        .with_image_walls(ImageWalls { axis: 1, lower: adiabatic, upper: adiabatic })
+        .with_image_walls(ImageWalls { axis: 1, lower: Some(adiabatic), upper: Some(adiabatic) })
         .expect("walls");
     let mut rates = Rates::<2>::new(n, true);
     eng.compute_rates(&mut state, &mut rates).expect("rates");
