@@ -171,7 +171,7 @@ impl<const D: usize> SimulationBox<D> {
                 x[axis] = 2.0 * hi - x[axis];
                 v[axis] = -v[axis];
             }
-            inside &= !(lower_wall && x[axis] < lo) && !(upper_wall && x[axis] > hi);
+            inside &= !((lower_wall && x[axis] < lo) || (upper_wall && x[axis] > hi));
         }
         inside
     }
