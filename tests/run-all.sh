@@ -5,7 +5,8 @@
 #   1. installs what the outside checks need (validation/setup.sh: a venv with LAMMPS and
 #      its Python module, numpy, ase, MDAnalysis; pinned; a second run takes a second);
 #   2. runs the Rust tests of the whole workspace (unit, integration, doc tests);
-#   3. runs the LAMMPS validation checks at a small N.
+#   3. runs the LAMMPS validation checks at a small N, and each papers/ folder's quick
+#      reproduction check.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -17,9 +18,5 @@ echo "== 2/3 cargo test --workspace"
 cargo test --workspace --all-targets
 cargo test --workspace --doc
 
-echo "== 3/3 validation checks"
-if [ -f validation/test_validation.py ]; then
-    "$PY" -m pytest -q validation/test_validation.py
-else
-    echo "no validation checks yet"
-fi
+echo "== 3/3 validation checks (LAMMPS) and the papers' quick reproductions"
+"$PY" -m pytest -q validation/test_validation.py papers/*/test_*.py

@@ -287,7 +287,14 @@ def main():
     ap.add_argument("--gh0", type=float, default=None, help=f"g times column height (default {G_H0}); a sensitivity check")
     ap.add_argument("--shear", type=float, default=None, help="add a shear viscosity (default none: inviscid); a sensitivity check")
     ap.add_argument("--dt", type=float, default=None, help=f"release time step (default {DT}); a sensitivity check")
+    ap.add_argument("--core", type=float, nargs=2, metavar=("EPS", "SIGMA"), default=None,
+                    help="add Hoover's core potential eps (1 - r^2/sigma^2)^4 against pairing; a sensitivity check")
+    ap.add_argument("--no-slip", action="store_true", help="a no-slip image floor instead of the free-slip one; a sensitivity check")
     args = ap.parse_args()
+    if args.core is not None:
+        EXTRA_SETS["model.core"] = {"eps": args.core[0], "sigma": args.core[1]}
+    if args.no_slip:
+        EXTRA_SETS["model.walls.lower"] = {}
 
     if args.gh0 is not None:
         G_H0 = args.gh0
