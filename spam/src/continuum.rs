@@ -69,6 +69,11 @@ pub trait ThermalEos: Send + Sync + std::fmt::Debug {
     fn describe(&self) -> String;
     /// Checks parameters; called once when an engine is built.
     fn validate(&self) -> Result<()>;
+    /// The specific energy the density alone fixes, `e(rho)` with `P = P(rho)`, when the
+    /// pressure does not depend on `e` (a barotropic fluid carrying heat); `None` otherwise.
+    fn mechanical_energy(&self, _rho: f64) -> Option<f64> {
+        None
+    }
 }
 
 /// The ideal gas `P = (gamma - 1) rho e`, `T = (gamma - 1) e`, `c_v = 1/(gamma - 1)`,
@@ -170,6 +175,10 @@ impl ThermalEos for CaloricBarotrope {
     fn describe(&self) -> String {
         format!("{} with heat, c_v = {}", self.eos.describe(), self.c_v)
     }
+    #[inline]
+    fn mechanical_energy(&self, rho: f64) -> Option<f64> {
+        Some(self.eos.specific_energy(rho))
+    }
     fn validate(&self) -> Result<()> {
         self.eos.validate()?;
         if self.c_v.is_finite() && self.c_v > 0.0 {
@@ -224,6 +233,10 @@ impl ThermalEos for AnyThermalEos {
     }
     fn validate(&self) -> Result<()> {
         dispatch!(self, x => x.validate())
+    }
+    #[inline]
+    fn mechanical_energy(&self, rho: f64) -> Option<f64> {
+        dispatch!(self, x => x.mechanical_energy(rho))
     }
 }
 
@@ -429,6 +442,8 @@ pub struct ContinuumEngine<const D: usize, E: ThermalEos, K: WeightFunction> {
     /// The time step to check against the stability limits at `prepare`.
     dt: Option<f64>,
     prepared: bool,
+    /// `e_i - e(rho_i)` of each particle, when heat is inert (see [`ContinuumEngine::heat_is_inert`]).
+    inert_heat: Option<Vec<f64>>,
     work: Work<D>,
     walls: Option<ImageWalls<D>>,
     ghosts: Option<Box<Ghosts<D>>>,
@@ -557,6 +572,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
             initial,
             dt: None,
             prepared: false,
+            inert_heat: None,
             work: Work::default(),
             walls: None,
             ghosts: None,
@@ -584,6 +600,36 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
     /// The Hamiltonian add-ons.
     pub fn addons(&self) -> &AddOns<D, K> {
         &self.addons
+    }
+
+    /// Whether the heat a barotropic fluid carries is inert: the pressure ignores `e`, and
+    /// no viscosity, conduction or artificial viscosity moves heat or makes it. Then each
+    /// particle keeps its `e - e(rho)` (its temperature), `e = e(rho) + (that)` follows the
+    /// density, and the pair loop skips the energy equation: the scene runs the barotropic
+    /// engine's pair work (the same trajectories, the energy the same Hamiltonian plus a
+    /// constant), at its speed.
+    pub fn heat_is_inert(&self) -> bool {
+        let p = &self.physics;
+        p.viscosity.is_none()
+            && p.conductivity.is_none()
+            && p.artificial_viscosity.is_none()
+            && self.eos.mechanical_energy(1.0).is_some()
+    }
+
+    /// With inert heat, `e_i = e(rho_i) + (e_i - e(rho_i))_0` at the current density, the
+    /// offsets taken the first time (so the first evaluation leaves `e` as it is).
+    fn sync_inert_heat(&mut self, state: &mut ParticleState<D>) {
+        if !self.heat_is_inert() {
+            return;
+        }
+        let eos = &self.eos;
+        let mechanical = |rho: f64| eos.mechanical_energy(rho).unwrap_or(0.0);
+        let offsets = self.inert_heat.get_or_insert_with(|| {
+            state.specific_energy.iter().zip(&state.density).map(|(&e, &rho)| e - mechanical(rho)).collect()
+        });
+        for ((e, &rho), &offset) in state.specific_energy.iter_mut().zip(&state.density).zip(offsets.iter()) {
+            *e = mechanical(rho) + offset;
+        }
     }
 
     /// The engine with image-particle walls. The walls' axis must have a reflecting wall in
@@ -892,7 +938,7 @@ impl<const D: usize> Work<D> {
     }
 
     /// The main pair loop, monomorphised per combination of terms.
-    fn pair_terms<const VISCOUS: u8, const HEAT: bool, const ARTIFICIAL: bool, K: WeightFunction>(
+    fn pair_terms<const VISCOUS: u8, const HEAT: bool, const ARTIFICIAL: bool, const INERT: bool, K: WeightFunction>(
         &mut self,
         kernel: &K,
         list: &NeighbourList<D>,
@@ -912,8 +958,12 @@ impl<const D: usize> Work<D> {
                 let g = *d * w_over_r;
                 let mj = m[j];
                 let pp = p[i] + p[j];
-                let dv = v[i] - v[j];
                 let mut acceleration = g * (-(mj * pp));
+                if INERT {
+                    // No energy equation: the density fixes e (the offsets are constant).
+                    return Terms { acceleration, energy_rate: 0.0, virial: 0.5 * d.dot(&acceleration) };
+                }
+                let dv = v[i] - v[j];
                 let mut energy_rate = 0.5 * (mj * pp) * dv.dot(&g);
                 if VISCOUS == VISCOUS_TWO_PASS {
                     let sg = (s[i] + s[j]) * g;
@@ -955,6 +1005,7 @@ impl<const D: usize> Work<D> {
         list: &NeighbourList<D>,
         state: &ParticleState<D>,
         physics: &ContinuumPhysics<D>,
+        inert: bool,
     ) {
         let mut coefficients = PairCoefficients::default();
         let viscous = match physics.viscosity {
@@ -972,9 +1023,9 @@ impl<const D: usize> Work<D> {
         }
         let heat = physics.conductivity.is_some();
         match viscous {
-            VISCOUS_TWO_PASS => self.pair_terms_heat::<VISCOUS_TWO_PASS, K>(kernel, list, state, heat, coefficients, physics),
-            VISCOUS_ONE_PASS => self.pair_terms_heat::<VISCOUS_ONE_PASS, K>(kernel, list, state, heat, coefficients, physics),
-            _ => self.pair_terms_heat::<VISCOUS_OFF, K>(kernel, list, state, heat, coefficients, physics),
+            VISCOUS_TWO_PASS => self.pair_terms_heat::<VISCOUS_TWO_PASS, K>(kernel, list, state, heat, coefficients, physics, false),
+            VISCOUS_ONE_PASS => self.pair_terms_heat::<VISCOUS_ONE_PASS, K>(kernel, list, state, heat, coefficients, physics, false),
+            _ => self.pair_terms_heat::<VISCOUS_OFF, K>(kernel, list, state, heat, coefficients, physics, inert),
         }
     }
 
@@ -986,12 +1037,14 @@ impl<const D: usize> Work<D> {
         heat: bool,
         coefficients: PairCoefficients,
         physics: &ContinuumPhysics<D>,
+        inert: bool,
     ) {
         match (heat, physics.artificial_viscosity.is_some()) {
-            (false, false) => self.pair_terms::<VISCOUS, false, false, K>(kernel, list, state, coefficients),
-            (true, false) => self.pair_terms::<VISCOUS, true, false, K>(kernel, list, state, coefficients),
-            (false, true) => self.pair_terms::<VISCOUS, false, true, K>(kernel, list, state, coefficients),
-            (true, true) => self.pair_terms::<VISCOUS, true, true, K>(kernel, list, state, coefficients),
+            (false, false) if inert => self.pair_terms::<VISCOUS, false, false, true, K>(kernel, list, state, coefficients),
+            (false, false) => self.pair_terms::<VISCOUS, false, false, false, K>(kernel, list, state, coefficients),
+            (true, false) => self.pair_terms::<VISCOUS, true, false, false, K>(kernel, list, state, coefficients),
+            (false, true) => self.pair_terms::<VISCOUS, false, true, false, K>(kernel, list, state, coefficients),
+            (true, true) => self.pair_terms::<VISCOUS, true, true, false, K>(kernel, list, state, coefficients),
         }
     }
 }
@@ -1123,6 +1176,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
         let two_pass = physics.viscosity.filter(|v| v.operator == ViscousOperator::TwoPass);
         let conductivity = physics.conductivity;
         let sound = physics.artificial_viscosity.is_some();
+        let inert = self.heat_is_inert();
         let Self { eos, kernel, neighbourhood, work, walls, ghosts, addons, .. } = self;
         match (walls.as_ref(), ghosts.as_deref_mut()) {
             (Some(walls), Some(ghosts)) => {
@@ -1141,7 +1195,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                     work.heat_flux_from_gradient(ext, kappa);
                 }
                 work.terms.resize(ext.len(), Terms::zero());
-                work.run_pair_terms(kernel, &ghosts.list, ext, &physics);
+                work.run_pair_terms(kernel, &ghosts.list, ext, &physics, inert);
                 if !addons.is_empty() {
                     addons.compute(&ghosts.list, &ext.positions, &ext.masses);
                 }
@@ -1160,7 +1214,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                     work.heat_flux_from_gradient(state, kappa);
                 }
                 work.terms.resize(n, Terms::zero());
-                work.run_pair_terms(kernel, list, state, &physics);
+                work.run_pair_terms(kernel, list, state, &physics, inert);
                 if !addons.is_empty() {
                     addons.compute(list, &state.positions, &state.masses);
                 }
@@ -1188,10 +1242,12 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                 *a -= *v * rate;
             }
         }
+        self.sync_inert_heat(state);
         Ok(())
     }
 
     fn observe(&mut self, state: &mut ParticleState<D>) -> Result<Evaluation> {
+        self.sync_inert_heat(state);
         let internal: Vec<f64> = state.specific_energy.iter().zip(&state.masses).map(|(e, m)| m * e).collect();
         let mut potential = ordered_sum(&internal);
         if let Some(g) = self.physics.gravity {
@@ -1221,6 +1277,12 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
 
     fn conserves_energy(&self) -> bool {
         self.physics.damping_time.is_none()
+    }
+
+    /// With inert heat and no drag the rates depend on the positions alone: plain velocity
+    /// Verlet, as for the barotropic engine.
+    fn rates_depend_on_velocity(&self) -> bool {
+        !self.heat_is_inert() || self.physics.damping_time.is_some()
     }
 
     /// The box and list: the trait's provided methods apply the walls right after each

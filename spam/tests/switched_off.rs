@@ -134,3 +134,41 @@ fn each_term_costs_one_pass_and_what_is_off_costs_none() {
     };
     assert_eq!(continuum_calls(gravity_and_drag), (density, force), "per-particle terms: no pair work");
 }
+
+#[test]
+fn inert_heat_moves_like_the_barotropic_engine_and_keeps_each_temperature() {
+    use isomorph_core::integrator::{Integrator, IntegratorKind};
+    let (state0, bx) = setup();
+    let hood = || Neighbourhood::new(bx.clone(), 3.0, 0.3, ListKind::Full, None).expect("neighbourhood");
+    let kernel = Lucy::new(2, 3.0).expect("kernel");
+    let mut barotropic = SpamEngine::new(cubic(), kernel.clone(), hood()).expect("engine");
+    let eos = AnyThermalEos::Caloric(CaloricBarotrope { eos: cubic(), c_v: 1.0 });
+    let mut continuum =
+        ContinuumEngine::new(eos, kernel, hood(), ContinuumPhysics::default(), InitialEnergy::AsGiven).expect("engine");
+    assert!(continuum.heat_is_inert());
+    let (mut a, mut b) = (state0.clone(), state0);
+    // Each particle its own temperature, which nothing should change.
+    b.specific_energy = (0..b.len()).map(|i| 0.01 * (i % 7) as f64).collect();
+    let mut ia = Integrator::<2>::new(IntegratorKind::VelocityVerlet);
+    let mut ib = Integrator::<2>::new(IntegratorKind::VelocityVerlet);
+    ib.evaluate(&mut continuum, &mut b).expect("evaluate");
+    let offsets: Vec<f64> = b.specific_energy.iter().zip(&b.density).map(|(e, &rho)| e - 0.5 * (rho - 1.0) * (rho - 1.0)).collect();
+    for _ in 0..200 {
+        ia.step(&mut barotropic, &mut a, 0.1).expect("step");
+        ib.step(&mut continuum, &mut b, 0.1).expect("step");
+    }
+    ib.evaluate(&mut continuum, &mut b).expect("evaluate");
+    // The same dynamics (the pair force is written differently, so rounding differs).
+    let worst = a.positions.iter().zip(&b.positions).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
+    assert!(worst < 1e-9, "positions differ by {worst:e}");
+    // e follows the density, and e - e(rho) (c_v T) stayed each particle's own.
+    for (i, ((e, &rho), offset)) in b.specific_energy.iter().zip(&b.density).zip(&offsets).enumerate() {
+        let now = e - 0.5 * (rho - 1.0) * (rho - 1.0);
+        assert!((now - offset).abs() < 1e-12, "particle {i}: c_v T moved from {offset} to {now}");
+    }
+    // Viscosity, conduction or artificial viscosity make heat matter again.
+    let eos = AnyThermalEos::Caloric(CaloricBarotrope { eos: cubic(), c_v: 1.0 });
+    let physics = ContinuumPhysics { conductivity: Some(0.1), ..Default::default() };
+    let hot = ContinuumEngine::new(eos, Lucy::new(2, 3.0).expect("kernel"), hood(), physics, InitialEnergy::AsGiven).expect("engine");
+    assert!(!hot.heat_is_inert());
+}
