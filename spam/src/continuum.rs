@@ -1029,6 +1029,7 @@ impl<const D: usize> Work<D> {
         }
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn pair_terms_heat<const VISCOUS: u8, K: WeightFunction>(
         &mut self,
         kernel: &K,
