@@ -2,14 +2,13 @@
 //! good scenes produce their outputs, a run continued from `final.xyz` matches one long run,
 //! and `compare lucy --json` prints the report's keys.
 
+mod common;
+
+use common::binary;
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn binary() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_isomorph"))
-}
+use std::process::Output;
 
 fn scenes_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("scenes")
@@ -17,10 +16,7 @@ fn scenes_dir() -> PathBuf {
 
 /// A fresh, empty folder for one test case.
 fn fresh_dir(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("create test folder");
-    dir
+    common::fresh_dir("cli", name)
 }
 
 fn run_scene(scene: &Path, out: &Path, extra: &[&str]) -> Output {

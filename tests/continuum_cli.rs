@@ -3,23 +3,18 @@
 //! run conserves energy, a run continued from `final.xyz` keeps its specific energies, and
 //! `validate --json` prints the four keys.
 
+mod common;
+
+use common::binary;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn binary() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_isomorph"))
-}
 
 fn scenes() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("scenes").join("continuum")
 }
 
 fn fresh_dir(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("continuum-cli").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("create test folder");
-    dir
+    common::fresh_dir("continuum-cli", name)
 }
 
 #[test]

@@ -3,6 +3,8 @@
 //! interpolation bound is stated and small, unequal masses become atom types (and elements),
 //! and scenes LAMMPS cannot represent are refused with the reason.
 
+mod common;
+
 use isomorph::core::kernel::{Lucy, WeightFunction};
 use isomorph::core::scene::Scene;
 use isomorph::core::setfl::{LammpsSpline, Setfl};
@@ -14,10 +16,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn fresh_dir(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("export_lammps").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("create test folder");
-    dir
+    common::fresh_dir("export_lammps", name)
 }
 
 fn scene(name: &str, overrides: &[&str]) -> Scene {

@@ -2,25 +2,20 @@
 //! boundaries and physics between them, checks energy only where it is conserved, builds
 //! every stage before the first step, and names the stage in every error.
 
+mod common;
+
+use common::binary;
 use isomorph::core::scene::Scene;
 use isomorph::run::run_scene;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn binary() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_isomorph"))
-}
 
 fn scenes() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("scenes").join("stages")
 }
 
 fn fresh_dir(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("stages").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("create test folder");
-    dir
+    common::fresh_dir("stages", name)
 }
 
 fn run_json(scene: &Path, out: &Path, set: &[&str]) -> Value {
