@@ -630,6 +630,10 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
         for ((e, &rho), &offset) in state.specific_energy.iter_mut().zip(&state.density).zip(offsets.iter()) {
             *e = mechanical(rho) + offset;
         }
+        // The temperatures of this evaluation were taken before e caught up with rho.
+        for ((t, &rho), &e) in self.work.temperature.iter_mut().zip(&state.density).zip(&state.specific_energy) {
+            *t = eos.temperature(rho, e);
+        }
     }
 
     /// The engine with image-particle walls. The walls' axis must have a reflecting wall in

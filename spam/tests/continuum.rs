@@ -168,10 +168,9 @@ fn pressure_only_path_moves_like_the_barotropic_engine() {
     for (a, b) in rates.accelerations.iter().zip(&r2.accelerations) {
         assert!((a - b).norm() < 1e-12 * scale, "{a:?} vs {b:?}");
     }
-    // Hoover's symmetric work term (1/2)(p_i + p_j) shares compression work between the two
-    // particles of a pair, while e_baro(rho_i) changes by p_i drho_i: the temperature moves
-    // per particle (little), but its mass-weighted mean does not (the pressure forces are
-    // the barotropic ones, whose Hamiltonian sum m (v^2/2 + e_baro) is conserved).
+    // With nothing but pressure on, the heat is inert: e follows e_baro(rho) and each
+    // particle keeps its temperature (with the energy equation integrated instead, Hoover's
+    // symmetric work term would move it a little per particle, not in the mean).
     let mut integrator = Integrator::<2>::new(IntegratorKind::Rk4);
     for _ in 0..50 {
         integrator.step(&mut continuum, &mut state, 0.05).expect("step");
