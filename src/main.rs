@@ -288,6 +288,11 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 println!("{whole}total energy {:.12} -> {:.12} (largest relative drift {:.2e})", first.total, last.total, summary.max_relative_energy_drift);
                 println!("  temperature {:.6} -> {:.6}, pressure {:.6} -> {:.6}", first.temperature, last.temperature, first.pressure, last.pressure);
                 println!("  {:.3} s, {:.3e} atom-steps/s", summary.seconds, summary.atom_steps_per_second);
+                for stage in &summary.stages {
+                    for w in &stage.warnings {
+                        eprintln!("warning: {}: {w}", stage.name);
+                    }
+                }
                 for f in &summary.files {
                     println!("  wrote {f}");
                 }

@@ -33,6 +33,8 @@ pub struct StageSummary {
     pub thermo: Vec<Thermo>,
     /// Wall-clock seconds of stepping.
     pub seconds: f64,
+    /// Warnings (a time step that came to exceed a stability limit).
+    pub warnings: Vec<String>,
 }
 
 /// What `isomorph run` reports (and writes as `summary.json`).
@@ -124,6 +126,7 @@ fn run_scene_d<const D: usize>(scene: &Scene, out_dir: &Path, progress: &mut dyn
             max_relative_energy_drift: report.max_relative_energy_drift,
             thermo: report.thermo,
             seconds: report.seconds,
+            warnings: report.warnings,
         });
         last_box = bx;
     }

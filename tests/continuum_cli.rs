@@ -129,3 +129,33 @@ fn fields_writes_csv_and_png_of_a_frame() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--frame"));
 }
+
+#[test]
+fn a_time_step_that_comes_to_exceed_a_limit_is_warned_about() {
+    let out = fresh_dir("warn-dt");
+    let result = binary()
+        .arg("run")
+        .arg(scenes().join("warn_dt_after_heating.json"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("binary");
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(result.status.success(), "{stderr}");
+    assert!(stderr.contains("warning") && stderr.contains("exceeds the sound stability limit"), "{stderr}");
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).expect("JSON");
+    let warnings = summary["stages"][0]["warnings"].as_array().expect("warnings");
+    assert_eq!(warnings.len(), 1, "one warning, at the first sample past the limit");
+    // The same scene at half the step stays within its limits.
+    let calm = fresh_dir("warn-dt-calm");
+    let result = binary()
+        .arg("run")
+        .arg(scenes().join("warn_dt_after_heating.json"))
+        .args(["--set", "dt=0.2", "--set", "steps=250", "--out"])
+        .arg(&calm)
+        .output()
+        .expect("binary");
+    assert!(result.status.success());
+    assert!(!String::from_utf8_lossy(&result.stderr).contains("warning"));
+}

@@ -63,6 +63,13 @@ pub trait Dynamics<const D: usize> {
         self.evolves_specific_energy()
     }
 
+    /// The tightest explicit stability limit on the time step at `state` (whose fields are
+    /// those of the last evaluation), with its name and formula, if the engine knows one.
+    /// Runs check it at every thermodynamic sample and warn when `dt` has come to exceed it.
+    fn time_step_limit(&self, _state: &ParticleState<D>) -> Option<(f64, String)> {
+        None
+    }
+
     /// Whether the total energy of [`observe`](Dynamics::observe) is a constant of the
     /// motion (false while a drag is on): runs check its drift only then.
     fn conserves_energy(&self) -> bool {

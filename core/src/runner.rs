@@ -110,6 +110,8 @@ pub struct RunReport {
     pub max_relative_energy_drift: f64,
     /// Wall-clock seconds spent stepping.
     pub seconds: f64,
+    /// Warnings: the first sample at which `dt` exceeded the engine's stability limit.
+    pub warnings: Vec<String>,
 }
 
 /// Evaluates the engine at the current state (fresh fields and energies).
@@ -189,6 +191,15 @@ pub fn run_stage<const D: usize>(
                 }
             }
             report.thermo.push(thermo);
+            if report.warnings.is_empty()
+                && let Some((limit, what)) = engine.time_step_limit(state)
+                && config.dt > limit
+            {
+                report.warnings.push(format!(
+                    "at step {} (t = {:.6}) dt = {} exceeds the {what} = {limit:.6} of the current state; the run may go unstable (reduce dt)",
+                    state.step, state.time, config.dt
+                ));
+            }
             if frame {
                 for out in outputs.iter_mut() {
                     out.record(state, bx, integrator.current_rates().map(|r| r.accelerations.as_slice()))?;

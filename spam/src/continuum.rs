@@ -1284,6 +1284,13 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
         self.physics.damping_time.is_none()
     }
 
+    fn time_step_limit(&self, state: &ParticleState<D>) -> Option<(f64, String)> {
+        self.time_step_limits(state)
+            .into_iter()
+            .min_by(|a, b| a.value.total_cmp(&b.value))
+            .map(|l| (l.value, format!("{} stability limit {}", l.name, l.formula)))
+    }
+
     /// With inert heat and no drag the rates depend on the positions alone: plain velocity
     /// Verlet, as for the barotropic engine.
     fn rates_depend_on_velocity(&self) -> bool {
