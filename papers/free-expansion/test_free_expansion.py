@@ -1,0 +1,117 @@
+"""Quick check of the free expansion of the 2D Lucy gas (papers/free-expansion): runs
+`reproduce.py --quick` (N = 1600, t up to 150; about 10 s) into a temporary folder and asserts
+what that run can honestly show. Thresholds are in expected.json (README.md explains them).
+
+    PY=$(bash validation/setup.sh | tail -n 1)
+    $PY -m pytest -q papers/free-expansion/test_free_expansion.py
+
+The binary is $ISOMORPH_BIN, else ./target/release/isomorph (built with cargo if missing).
+"""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent.parent
+EXPECTED = json.loads((HERE / "expected.json").read_text())["quick"]
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("free-expansion")
+    env = dict(os.environ)
+    if not env.get("ISOMORPH_BIN"):
+        exe = REPO / "target" / "release" / "isomorph"
+        if not exe.exists():
+            subprocess.run(["cargo", "build", "--release"], cwd=REPO, check=True)
+        env["ISOMORPH_BIN"] = str(exe)
+    res = subprocess.run([sys.executable, str(HERE / "reproduce.py"), "--quick", "--out-dir", str(out)],
+                         cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert (out / "free_expansion_quick.png").stat().st_size > 10_000
+    return json.loads((out / "results_quick.json").read_text())
+
+
+def test_keys_and_size(quick):
+    for k in ("citation", "quick", "parameters", "temperature", "front", "twins", "conservation", "seconds"):
+        assert k in quick, k
+    assert quick["quick"] is True
+    p = quick["parameters"]
+    assert p["N"] == EXPECTED["n_particles"]
+    assert abs(p["V_final_over_V0"] - 4.0) < 1e-9
+    assert p["t_end"] >= EXPECTED["t_end_min"]
+    assert quick["seconds"]["total"] < EXPECTED["seconds_max"]
+
+
+def test_twins_bitwise_identical(quick):
+    tw = quick["twins"]
+    assert tw["all_identical"] is EXPECTED["twins_all_frames_identical"]
+    assert tw["frames_identical"] == tw["frames_compared"] > 0
+    assert tw["early_run"]["max_position_difference"] == 0.0 and tw["long_run"]["max_position_difference"] == 0.0
+    assert tw["thermo_temperature_identical"]
+    c = tw["isomorph_compare"]
+    assert c["identical_steps"] == c["steps"] == quick["parameters"]["long_steps"]
+    assert c["first_difference_step"] is None
+    assert c["force_max_relative_difference_t0"] == 0.0
+
+
+def test_energy_offset_is_n_w0_over_2(quick):
+    tw = quick["twins"]
+    N, h = quick["parameters"]["N"], quick["parameters"]["h"]
+    assert abs(tw["energy_offset_expected"] - N * 5.0 / (2 * np.pi * h * h)) < 1e-9
+    assert tw["energy_offset_max_relative_error"] < EXPECTED["energy_offset_max_relative_error"]
+    assert tw["isomorph_compare"]["energy_offset_relative_error"] < EXPECTED["energy_offset_max_relative_error"]
+
+
+def test_energy_and_momentum_conserved(quick):
+    c = quick["conservation"]
+    assert c["md_relative_energy_drift_max"] < EXPECTED["energy_drift_max"]
+    assert c["spam_relative_energy_drift_max"] < EXPECTED["energy_drift_max"]
+    assert c["momentum_max_abs_component_md"] < EXPECTED["momentum_max"]
+    assert c["momentum_max_abs_component_spam"] < EXPECTED["momentum_max"]
+
+
+def test_temperature_rises_to_a_plateau_below_mean_field(quick):
+    T = quick["temperature"]
+    k = T["kT_at"]
+    assert 0.0 < k["5"] < k["10"] < k["20"] < T["kT_mean_field"]
+    band = EXPECTED["kT_plateau_over_mean_field"]
+    assert band["min"] < T["kT_plateau_over_mean_field"] < band["max"], T["kT_plateau_over_mean_field"]
+    assert T["kT_plateau_std"] < EXPECTED["kT_plateau_std_max"]
+    # the budget: 3/8 - w(0)/2 + lattice excess - surface deficit + final correlation hole = E/N - Phi_F/N = plateau
+    b = T["budget"]
+    assert abs(b["sum"] - b["equals E/N - Phi_F/N"]) < 1e-12
+    assert abs(b["sum"] - T["kT_plateau"]) < EXPECTED["kT_plateau_vs_budget_abs_tol"] + 3 * T["kT_plateau_std"]
+    pb = EXPECTED["potential_final_band"]
+    assert pb["min"] < T["potential_per_particle_final"] < pb["max"]
+
+
+def test_final_state_is_thermal(quick):
+    f = quick["temperature"]["final_state_md"]
+    assert f["flow_energy_fraction"] < EXPECTED["flow_energy_fraction_max"]
+    sk = EXPECTED["speed_kurtosis"]
+    assert abs(f["speed_kurtosis"] - sk["value"]) < sk["abs_tol"]
+
+
+def test_rarefaction_fan_follows_ritter(quick):
+    fr = quick["front"]
+    assert abs(fr["head_speed"] - fr["head_speed_ritter"]) < EXPECTED["head_speed_abs_tol"]
+    for lev, v, r in zip(fr["levels"], fr["level_speeds"], fr["level_speeds_ritter"]):
+        assert abs(v - r) < EXPECTED["level_speed_abs_tol"][f"{lev:g}"], (lev, v, r)
+
+
+def test_edge_front_between_c0_and_ritter(quick):
+    fr = quick["front"]
+    band = EXPECTED["front_speed_over_c0"]
+    s = fr["front_speed"] / fr["c0"]
+    assert band["min"] < s < band["max"], s
+    assert s < fr["ritter_front_speed"] / fr["c0"]
+    assert abs(fr["front_speed"] - fr["tip_speed_estimate_lone_particle"]) < EXPECTED["front_speed_vs_tip_estimate_abs_tol"]
+    t, d = np.array(fr["t"]), np.array(fr["front_beyond_edge"])
+    early = t <= fr["fit_window"][1]
+    assert np.all(np.diff(d[early]) > 0)   # the front advances until the image fronts meet
