@@ -30,12 +30,7 @@ fn bad_continuum_scenes_name_what_is_wrong() {
         ("bad_negative_alpha.json", "model.artificial_viscosity.alpha"),
     ];
     for (file, needle) in cases {
-        let out = fresh_dir(file);
-        let result = binary().arg("run").arg(scenes().join(file)).arg("--out").arg(&out).output().expect("binary");
-        let stderr = String::from_utf8_lossy(&result.stderr);
-        assert!(!result.status.success(), "{file} should fail");
-        assert!(stderr.contains(needle), "{file}: {stderr:?} should mention {needle}");
-        assert!(!out.join("summary.json").exists(), "{file} left a summary");
+        common::assert_run_fails_naming(&scenes().join(file), &fresh_dir(file), needle);
     }
 }
 

@@ -157,13 +157,7 @@ fn bad_stages_name_the_stage_and_leave_no_output() {
         ("bad_stage_outside_new_wall.json", "stages[1].position of particle"),
     ];
     for (file, needle) in cases {
-        let out = fresh_dir(file);
-        let result = binary().arg("run").arg(scenes().join(file)).arg("--out").arg(&out).output().expect("binary");
-        let stderr = String::from_utf8_lossy(&result.stderr);
-        assert!(!result.status.success(), "{file} should fail");
-        assert!(stderr.contains(needle), "{file}: {stderr:?} should mention {needle}");
-        assert!(!out.join("summary.json").exists(), "{file} left a summary");
-        assert!(!out.join("trajectory.xyz").exists(), "{file} left a trajectory");
+        common::assert_run_fails_naming(&scenes().join(file), &fresh_dir(file), needle);
     }
 }
 

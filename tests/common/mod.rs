@@ -16,3 +16,15 @@ pub fn fresh_dir(group: &str, name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).expect("create test folder");
     dir
 }
+
+/// Runs `isomorph run SCENE --out OUT` and asserts that it fails with an error that
+/// mentions `needle` and leaves neither a summary nor a trajectory behind.
+pub fn assert_run_fails_naming(scene: &Path, out: &Path, needle: &str) {
+    let result = binary().arg("run").arg(scene).arg("--out").arg(out).output().expect("binary");
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    let name = scene.display();
+    assert!(!result.status.success(), "{name} should fail");
+    assert!(stderr.contains(needle), "{name}: {stderr:?} should mention {needle}");
+    assert!(!out.join("summary.json").exists(), "{name} left a summary");
+    assert!(!out.join("trajectory.xyz").exists(), "{name} left a trajectory");
+}
