@@ -28,6 +28,11 @@ fn bad_continuum_scenes_name_what_is_wrong() {
         ("bad_no_initial_energy.json", "initial_temperature"),
         ("bad_unknown_field.json", "unknown field `bluk`"),
         ("bad_negative_alpha.json", "model.artificial_viscosity.alpha"),
+        ("bad_slip_wall_with_velocity.json", "model.walls.lower.velocity"),
+        ("bad_walls_without_an_end.json", "`model.walls`: expected a `lower` or an `upper` wall"),
+        ("bad_image_wall_on_open_end.json", "axis 1 is \"reflecting-lower\""),
+        ("bad_gradient_with_image_walls.json", "model.gradient"),
+        ("bad_core_negative_eps.json", "model.core.eps"),
     ];
     for (file, needle) in cases {
         common::assert_run_fails_naming(&scenes().join(file), &fresh_dir(file), needle);
