@@ -38,6 +38,8 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+import mesh_entropy  # noqa: E402
 REPO = HERE.parent.parent
 SCENE = HERE / "scene.json"
 
@@ -60,6 +62,14 @@ SNAP_TIMES = (0.0, 8.0, 20.0)  # early-run snapshots; the last panel is the long
 FLOW_CELLS = 8         # coarse-graining cells per side for the residual flow energy of the final frame
 
 W0 = 5.0 / (math.pi * H * H)  # Lucy w(0) in 2D
+
+# (5) the entropy from the mesh fields (mesh_entropy.py; README.md "Entropy")
+FIELD_H = 3.0                   # smoothing length of the fields: the run's own h, as the talk's mesh averages
+FIELD_GRID = (86, 74)           # one node per unit length of the 85.97 x 74.45 box
+FIELD_H_SENSITIVITY = (4.5, 6.0)
+FIELD_GRID_SENSITIVITY = ((43, 37), (172, 149))   # node spacing 2 and 0.5
+ENTROPY_EARLY_EVERY = {False: 1, True: 4}         # every early frame (0.5 time units), quick: every 2.0
+ENTROPY_PLATEAU_FRAMES = {False: None, True: 4}   # full: the kT plateau window (t >= t_end/2); quick: the last 4 frames
 
 
 def binary() -> Path:
@@ -226,6 +236,130 @@ def final_state(c: dict, BX: float, BY: float) -> dict:
             "speed_kurtosis": float(np.mean(v2 ** 2) / np.mean(v2) ** 2), "kurtosis_maxwell_2d": 2.0,
             "cell_number_density_std_over_mean": float(np.std(np.bincount(cell, minlength=FLOW_CELLS ** 2))
                                                        / np.mean(np.bincount(cell, minlength=FLOW_CELLS ** 2)))}
+
+
+def entropy_section(exe: Path, work: Path, runs: dict, BX: float, BY: float, quick: bool, threads: int) -> dict:
+    """Delta S/Nk from the mesh fields of both twins (mesh_entropy.py): the series over time,
+    the plateau and its exact budget, its dependence on the fields' h and on the mesh."""
+    out = work / "fields"
+    out.mkdir(parents=True, exist_ok=True)
+    copies = {}
+    for key, traj in runs.items():
+        copies[key] = work / f"{key[0]}-{key[1]}" / "trajectory_half_v2.xyz"
+        mesh_entropy.velocity_square_copy(traj["path"], copies[key])
+
+    def terms(eng, run, k, grid=FIELD_GRID, h=FIELD_H):
+        area = BX * BY / (grid[0] * grid[1])
+        fe = mesh_entropy.mesh_fields(exe, runs[(eng, run)]["path"], k, grid, h, out, threads)
+        fv = mesh_entropy.mesh_fields(exe, copies[(eng, run)], k, grid, h, out, threads)
+        return fe, fv, area
+
+    n_particles = runs[("spam", "early")]["n"]
+    V0, VF = BX * BY / 4, BX * BY
+    # frames: (run, index, time) for the series; t = 0 once (the early run's first frame)
+    early_t, long_t = runs[("spam", "early")]["times"], runs[("spam", "long")]["times"]
+    series_frames = [("early", k, early_t[k]) for k in range(0, len(early_t), ENTROPY_EARLY_EVERY[quick])]
+    series_frames += [("long", k, long_t[k]) for k in range(1, len(long_t)) if long_t[k] > early_t[-1] + 1e-9]
+    n_plateau = ENTROPY_PLATEAU_FRAMES[quick]
+    plateau_idx = ([k for k in range(len(long_t)) if long_t[k] >= 0.5 * long_t[-1]] if n_plateau is None
+                   else list(range(len(long_t) - n_plateau, len(long_t))))
+
+    series = {"t": [], "dS_spam": [], "dS_md_with_self_term": [], "dS_md_own_e": [], "cold_nodes_md_own_e": []}
+    at = {}
+    fields_identical, e_offset_err = 0, 0.0
+    for run, k, t in series_frames:
+        fe_s, fv_s, area = terms("spam", run, k)
+        fe_m, fv_m, _ = terms("md", run, k)
+        same = all(np.array_equal(fe_s[q], fe_m[q], equal_nan=True) for q in ("rho", "vx", "vy")) \
+            and np.array_equal(fv_s["e"], fv_m["e"], equal_nan=True)
+        fields_identical += int(same)
+        ok = fe_s["rho"] > 0
+        e_offset_err = max(e_offset_err, float(np.max(np.abs(fe_s["e"][ok] - fe_m["e"][ok] - MASS * W0 / 2))))
+        at[(run, k)] = {"spam": mesh_entropy.entropy_terms(fe_s, fv_s, area),
+                        "md_self": mesh_entropy.entropy_terms(fe_m, fv_m, area, MASS * W0 / 2),
+                        "md_own": mesh_entropy.entropy_terms(fe_m, fv_m, area)}
+    for run, k in [("long", k) for k in plateau_idx if ("long", k) not in at]:
+        fe_s, fv_s, area = terms("spam", run, k)
+        fe_m, fv_m, _ = terms("md", run, k)
+        at[(run, k)] = {"spam": mesh_entropy.entropy_terms(fe_s, fv_s, area),
+                        "md_self": mesh_entropy.entropy_terms(fe_m, fv_m, area, MASS * W0 / 2),
+                        "md_own": mesh_entropy.entropy_terms(fe_m, fv_m, area)}
+    s0 = at[("early", 0)]
+    for run, k, t in series_frames:
+        a = at[(run, k)]
+        series["t"].append(t)
+        series["dS_spam"].append(mesh_entropy.delta_s(s0["spam"], a["spam"]))
+        series["dS_md_with_self_term"].append(mesh_entropy.delta_s(s0["md_self"], a["md_self"]))
+        own = mesh_entropy.delta_s(s0["md_own"], a["md_own"])
+        series["dS_md_own_e"].append(own if math.isfinite(own) else None)
+        series["cold_nodes_md_own_e"].append(a["md_own"]["cold_nodes"])
+
+    def plateau_of(reading):
+        return mesh_entropy.mean_terms([at[("long", k)][reading] for k in plateau_idx])
+
+    pl = {r: plateau_of(r) for r in ("spam", "md_self", "md_own")}
+    dS_frames = [mesh_entropy.delta_s(s0["spam"], at[("long", k)]["spam"]) for k in plateau_idx]
+
+    def row(h, t0, tf):
+        kin_over_e = tf["K"] / t0["E_internal"]
+        return {"field_h": h, "budget": mesh_entropy.budget(t0, tf, V0, VF),
+                "K_flow_over_K_final": tf["K_flow"] / tf["K"],
+                "predictions": mesh_entropy.predictions(h, n_particles / VF, kin_over_e, BX + BY, n_particles,
+                                                        n_particles / V0)}
+
+    rows = [row(FIELD_H, s0["spam"], pl["spam"])]
+    md_own_by_h = [{"field_h": FIELD_H, "dS": mesh_entropy.delta_s(s0["md_own"], pl["md_own"])
+                    if math.isfinite(pl["md_own"]["S"]) else None,
+                    "cold_nodes_per_frame": pl["md_own"]["cold_nodes"]}]
+    for h in FIELD_H_SENSITIVITY:
+        t0s = mesh_entropy.entropy_terms(*terms("spam", "early", 0, h=h))
+        t0m = mesh_entropy.entropy_terms(*terms("md", "early", 0, h=h))
+        tfs, tfm = [], []
+        for k in plateau_idx:
+            tfs.append(mesh_entropy.entropy_terms(*terms("spam", "long", k, h=h)))
+            tfm.append(mesh_entropy.entropy_terms(*terms("md", "long", k, h=h)))
+        rows.append(row(h, t0s, mesh_entropy.mean_terms(tfs)))
+        fm = mesh_entropy.mean_terms(tfm)
+        md_own_by_h.append({"field_h": h, "dS": mesh_entropy.delta_s(t0m, fm) if math.isfinite(fm["S"]) else None,
+                            "cold_nodes_per_frame": fm["cold_nodes"]})
+    mesh_rows = []
+    last = plateau_idx[-1]
+    for grid in (FIELD_GRID_SENSITIVITY[0], FIELD_GRID, FIELD_GRID_SENSITIVITY[1]):
+        a0 = mesh_entropy.entropy_terms(*terms("spam", "early", 0, grid=grid))
+        aF = mesh_entropy.entropy_terms(*terms("spam", "long", last, grid=grid))
+        mesh_rows.append({"grid": list(grid), "spacing": [BX / grid[0], BY / grid[1]],
+                          "dS_last_frame": mesh_entropy.delta_s(a0, aF), "N_from_fields": aF["N"]})
+
+    # SPAM's own particles are isentropic: e_i / rho_i = 1/2 exactly (P = rho^2/2, e = P/rho)
+    isentropic = max(float(np.max(np.abs(c["specific_energy"] / c["density"] - 0.5)))
+                     for key in (("spam", "early"), ("spam", "long")) for _t, c in runs[key]["frames"])
+    early_iso = [d for t, d in zip(series["t"], series["dS_spam"]) if 0 < t <= 10.0 + 1e-9]
+    return {
+        "definition": "kT_R/m = <e>_R + (<v^2>_R - |<v>_R|^2)/2 (2D: 2kT/m = <v^2> - <v>^2), <f>_R = sum_J f_J m_J w(R - x_J)/rho_R "
+                      "from `isomorph fields` (rho, vx, vy, e; <v^2>/2 from a copy of the frame whose specific_energy column "
+                      "holds |v|^2/2); S/k = sum over mesh nodes of dA n_R ln(kT_R/n_R), n_R = rho_R/m, empty nodes 0; "
+                      "Delta S/Nk = (S(t) - S(0))/N",
+        "reading": "P = rho^2/2 is the isentrope of the 2D monatomic ideal gas (gamma = 2): each particle is a parcel "
+                   "with internal kT/m = P/rho = e; the mesh adds the velocity spread it cannot resolve as flow",
+        "field_h": FIELD_H, "grid": list(FIELD_GRID), "cell_area": BX * BY / (FIELD_GRID[0] * FIELD_GRID[1]),
+        "ln4": math.log(4.0),
+        "series": series,
+        "plateau": {"window": [long_t[plateau_idx[0]], long_t[plateau_idx[-1]]], "frames": len(plateau_idx),
+                    "dS_spam": float(np.mean(dS_frames)), "dS_spam_std": float(np.std(dS_frames)),
+                    "dS_md_with_self_term": mesh_entropy.delta_s(s0["md_self"], pl["md_self"]),
+                    "T_bar_0": s0["spam"]["T_bar"], "T_bar_F": pl["spam"]["T_bar"],
+                    "energy_per_particle": s0["spam"]["E_internal"] / n_particles,
+                    "K_flow_over_K_final": pl["spam"]["K_flow"] / pl["spam"]["K"]},
+        "overshoot_max_dS": float(max(series["dS_spam"])),
+        "overshoot_time": float(series["t"][int(np.argmax(series["dS_spam"]))]),
+        "early_max_abs_dS_t_le_10": float(max(abs(d) for d in early_iso)) if early_iso else None,
+        "budget_by_field_h": rows,
+        "md_own_e_by_field_h": md_own_by_h,
+        "mesh": mesh_rows,
+        "twins": {"frames": len(series_frames), "rho_v_fields_identical": fields_identical,
+                  "e_spam_minus_e_md_minus_self_term_max_abs": e_offset_err},
+        "spam_particles_isentropic_max_abs_e_over_rho_minus_half": isentropic,
+    }
 
 
 def plot(early_md, early_sp, long_md, long_sp, thm, ths, fr, hd, prof, res, BX, BY, path: Path, quick: bool):
@@ -454,6 +588,16 @@ def main():
         "particles": N,
     }
 
+    # (5) entropy from the mesh fields of both twins
+    t_ent = time.time()
+    runs_ent = {}
+    for eng, fa, fb in (("md", early_md, long_md), ("spam", early_sp, long_sp)):
+        for kind, fr_ in (("early", fa), ("long", fb)):
+            runs_ent[(eng, kind)] = {"path": work / f"{eng}-{kind}" / "trajectory.xyz", "frames": fr_,
+                                     "times": [t for t, _ in fr_], "n": N}
+    ent = entropy_section(exe, work, runs_ent, BX, BY, args.quick, args.threads)
+    secs["entropy"] = time.time() - t_ent
+
     res = {
         "citation": "Hoover & Hoover, SPAM talk (2010), /work/shared/reference/seed-hoover-2010-spam-talk.txt: Lucy fluid P = rho^2/2, "
                     "free expansion V0 -> 4 V0, trajectory isomorphism with Lucy-potential MD; Hoover & Posch, J. Stat. Phys. 100 (2000) "
@@ -467,12 +611,15 @@ def main():
         "front": front,
         "twins": twins_res,
         "conservation": cons,
+        "entropy": ent,
         "seconds": {k: round(v, 2) for k, v in secs.items()},
     }
     res["seconds"]["total"] = round(time.time() - t_start, 1)
     prof = {"t": tp, "xi": xi, "rho": rho_p}
     name = "free_expansion_quick.png" if args.quick else "free_expansion.png"
     plot(early_md, early_sp, long_md, long_sp, thm, ths, fr, hd, prof, res, BX, BY, args.out_dir / name, args.quick)
+    ent_name = "free_expansion_entropy_quick.png" if args.quick else "free_expansion_entropy.png"
+    mesh_entropy.plot(ent, args.out_dir / ent_name, args.quick)
     res["seconds"]["total"] = round(time.time() - t_start, 1)
     res_name = "results_quick.json" if args.quick else "results.json"
     (args.out_dir / res_name).write_text(json.dumps(res, indent=1))
@@ -483,7 +630,10 @@ def main():
           f"{twins_res['frames_compared']} frames identical, compare: {cmp.get('identical_steps')}/{cmp.get('steps')} steps")
     print(f"energy drift MD {cons['md_relative_energy_drift_max']:.2e}, SPAM {cons['spam_relative_energy_drift_max']:.2e}; "
           f"momentum {cons['momentum_max_abs_component_md']:.2e}; {res['seconds']['total']} s")
-    print(f"wrote {args.out_dir / res_name} and {args.out_dir / name}")
+    pl = ent["plateau"]
+    print(f"entropy: Delta S/Nk = {pl['dS_spam']:.4f} +- {pl['dS_spam_std']:.4f} (ln 4 = {math.log(4):.4f}) at h_f = {FIELD_H:g}; "
+          + ", ".join(f"h_f = {r['field_h']:g}: {r['budget']['sum']:.4f}" for r in ent["budget_by_field_h"]))
+    print(f"wrote {args.out_dir / res_name}, {args.out_dir / name} and {args.out_dir / ent_name}")
 
 
 if __name__ == "__main__":
