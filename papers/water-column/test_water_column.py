@@ -1,6 +1,7 @@
 """Quick check of the collapsing water column (papers/water-column): runs `reproduce.py --quick`
-(N = 625, T up to 4.5; a few seconds) into a temporary folder and asserts what that run can
-honestly show. Thresholds are in expected.json; Martin & Moyce's numbers come from reference.csv.
+(the gated release at N = 625 to T = 4.5 and N = 2500 to T = 2.5, the talk's release at N = 625
+to T = 4.5) into a temporary folder and asserts what those runs can honestly show. Thresholds
+are in expected.json; Martin & Moyce's numbers come from reference.csv.
 
     PY=$(bash validation/setup.sh | tail -n 1)
     $PY -m pytest -q papers/water-column/test_water_column.py
@@ -31,11 +32,11 @@ def quick(tmp_path_factory):
             subprocess.run(["cargo", "build", "--release"], cwd=REPO, check=True)
         env["ISOMORPH_BIN"] = str(exe)
     res = subprocess.run([sys.executable, str(HERE / "reproduce.py"), "--quick", "--out-dir", str(out)],
-                         cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
+                         cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stdout + res.stderr
-    assert (out / "water_column_quick.png").stat().st_size > 10_000
-    results = json.loads((out / "results_quick.json").read_text())
-    return results
+    for png in ("water_column_quick.png", "water_column_scaling_quick.png", "water_column_tensile_quick.png"):
+        assert (out / png).stat().st_size > 10_000, png
+    return json.loads((out / "results_quick.json").read_text())
 
 
 def reference():
@@ -49,50 +50,57 @@ def reference():
     return zt[o], zv[o], ht, hv
 
 
-def run0(results):
-    assert len(results["runs"]) == 1
-    return results["runs"][0]
+def run_of(results, variant, L):
+    got = [r for r in results["runs"] if r["variant"] == variant and r["L"] == L]
+    assert len(got) == 1, (variant, L)
+    return got[0]
+
+
+def gated(results):
+    return run_of(results, "gated", 25)
 
 
 def test_keys(quick):
-    for k in ("citation", "quick", "parameters", "martin_moyce", "ritter_slope", "runs"):
+    for k in ("citation", "quick", "parameters", "martin_moyce", "ritter_slope", "runs", "scaling"):
         assert k in quick
-    r = run0(quick)
-    for k in ("T", "Z", "tau", "H", "H_volume", "n", "mass", "slopes", "energy_drift_engine",
-              "mean_relative_error_vs_mm", "paired_fraction_final", "seconds"):
+    assert sorted((r["variant"], r["L"]) for r in quick["runs"]) == [("gated", 25), ("gated", 50), ("talk", 25)]
+    r = gated(quick)
+    for k in ("T", "Z", "tau", "H", "H_volume", "n", "mass", "slopes", "energy_drift_engine", "t_release",
+              "mean_relative_error_vs_mm", "paired_fraction_final", "seconds", "tensile", "release_energy_jump"):
         assert k in r, k
     assert quick["quick"] is True
-    assert r["seconds"] < EXPECTED["seconds_max"]
     assert r["T"][-1] >= EXPECTED["T_end_min"]
 
 
 def test_mass_conserved_and_no_escape(quick):
-    r = run0(quick)
-    assert set(r["n"]) == {EXPECTED["n_particles"]}
-    assert max(r["mass"]) - min(r["mass"]) == 0.0
-    assert max(r["disconnected"]) <= EXPECTED["disconnected_particles_max"]
+    for r in quick["runs"]:
+        assert set(r["n"]) == {r["N"]}
+        assert max(r["mass"]) - min(r["mass"]) == 0.0
+        assert max(r["disconnected"]) <= EXPECTED["disconnected_particles_max"]
+    assert gated(quick)["N"] == EXPECTED["n_particles"]
 
 
 def test_settled_before_release(quick):
-    assert run0(quick)["settled_max_speed"] < EXPECTED["settled_max_speed_max"]
+    assert gated(quick)["settled_max_speed"] < EXPECTED["settled_max_speed_max"]
+    assert run_of(quick, "gated", 50)["settled_max_speed"] < EXPECTED["settled_max_speed_max"]
 
 
 def test_front_advances_monotonically(quick):
-    Z = np.array(run0(quick)["Z"])
+    Z = np.array(gated(quick)["Z"])
     assert abs(Z[0] - EXPECTED["front_start"]["value"]) < EXPECTED["front_start"]["abs_tol"]
     assert np.all(np.diff(Z) > -EXPECTED["front_monotone_tolerance"])
     assert Z[-1] > Z[0] + 3.0
 
 
 def test_front_between_wall_and_ritter(quick):
-    r = run0(quick)
-    T, Z = np.array(r["T"]), np.array(r["Z"])
-    assert np.all(Z >= EXPECTED["wall_lower_bound"] - EXPECTED["front_start"]["abs_tol"])
-    assert np.all(Z <= 1.0 + 2.0 * T + EXPECTED["ritter_upper_bound_tolerance"])
+    for r in quick["runs"]:
+        T, Z = np.array(r["T"]), np.array(r["Z"])
+        assert np.all(Z >= EXPECTED["wall_lower_bound"] - EXPECTED["front_start"]["abs_tol"]), r["variant"]
+        assert np.all(Z <= 1.0 + 2.0 * T + EXPECTED["ritter_upper_bound_tolerance"]), r["variant"]
 
 
 def test_front_against_martin_moyce(quick):
-    r = run0(quick)
+    r = gated(quick)
     T, Z = np.array(r["T"]), np.array(r["Z"])
     zt, zv, _, _ = reference()
     spec = EXPECTED["Z_vs_martin_moyce"]
@@ -106,7 +114,7 @@ def test_front_against_martin_moyce(quick):
 
 
 def test_residual_height_against_martin_moyce(quick):
-    r = run0(quick)
+    r = gated(quick)
     tau, H = np.array(r["tau"]), np.array(r["H"])
     _, _, ht, hv = reference()
     spec = EXPECTED["H_vs_martin_moyce"]
@@ -116,6 +124,63 @@ def test_residual_height_against_martin_moyce(quick):
 
 
 def test_energy_after_release(quick):
-    r = run0(quick)
-    assert r["energy_drift_engine"] < EXPECTED["release_energy_drift_max"]
-    assert r["energy_gain_over_gravity_released"] < EXPECTED["energy_gain_over_gravity_released_max"]
+    for r in (gated(quick), run_of(quick, "gated", 50)):
+        assert r["energy_drift_engine"] < EXPECTED["release_energy_drift_max"]
+        assert r["energy_gain_over_gravity_released"] < EXPECTED["energy_gain_over_gravity_released_max"]
+
+
+def test_times_scale_as_the_column_size(quick):
+    """The talk's t_10240 = 2 t_2560 = 4 t_640: with g L fixed, N = 2500 reaches each front position
+    at twice the time of N = 625, and the fronts collapse on t/L."""
+    spec = EXPECTED["scaling"]
+    pair = quick["scaling"]["gated"]["ratios"][0]
+    assert (pair["N_small"], pair["N_large"], pair["expected"]) == (625, 2500, spec["expected_ratio"])
+    got = [x for x in pair["t_ratio_by_Z"] if x is not None]
+    assert len(got) >= 3
+    for x in got:
+        assert abs(x - spec["expected_ratio"]) < spec["each_abs_tol"], got
+    assert abs(pair["mean"] - spec["expected_ratio"]) < spec["mean_abs_tol"], pair["mean"]
+    assert quick["scaling"]["gated"]["collapse_max_spread_over_Z"] < spec["collapse_max_spread_over_Z"]
+
+
+def test_talk_release_is_slower_and_adds_the_cut_energy(quick):
+    g, t = gated(quick), run_of(quick, "talk", 25)
+    spec = EXPECTED["talk"]
+    assert t["slopes"]["2-4"] < g["slopes"]["2-4"] - spec["slope_2_4_below_gated_by"], (t["slopes"], g["slopes"])
+    assert t["Z_at"]["4.0"] < g["Z_at"]["4.0"]
+    # removing gates changes no energy; removing periodic sides takes the cut's neighbours away
+    assert g["release_energy_jump"] == 0.0
+    assert t["release_energy_jump"] > 0.0
+    assert t["energy_drift_engine"] < spec["release_energy_drift_max"]
+    # the gated block is mirror-symmetric about its centre line and stays so
+    assert g["left_right_max_difference"] < spec["symmetric_gated_Z_abs_tol"]
+
+
+def fractions(r, lo, hi, key="tensile_fraction"):
+    T = np.array(r["tensile"]["T"])
+    v = np.array([np.nan if x is None else x for x in r["tensile"][key]])
+    sel = (T >= lo - 1e-6) & (T <= hi + 1e-6)
+    assert sel.any(), (lo, hi)
+    return v[sel]
+
+
+def test_tensile_regions_gated(quick):
+    spec = EXPECTED["tensile"]
+    r = gated(quick)
+    assert fractions(r, 0.0, 0.0)[0] < spec["gated_release_fraction_max"]
+    assert np.nanmax(fractions(r, 0.0, spec["gated_interior_early_T_max"], "interior_tensile_fraction")) \
+        < spec["gated_interior_early_max"]
+    assert np.nanmax(fractions(r, spec["gated_late_T_min"], 99.0)) > spec["gated_late_fraction_min"]
+    T, minP = np.array(r["tensile"]["T"]), np.array(r["tensile"]["min_P"])
+    assert np.all(minP[T >= 1.0] < 0.0)
+    # P = rho^3 - rho^2 > -4/27 for any density: the mesh average of the particles' P too
+    assert np.all(minP > -4.0 / 27.0)
+
+
+def test_tensile_regions_talk(quick):
+    spec = EXPECTED["tensile"]
+    r, g = run_of(quick, "talk", 25), gated(quick)
+    lo, hi = spec["talk_T_range"]
+    assert np.all(fractions(r, lo, hi) > spec["talk_fraction_min"])
+    assert fractions(r, 0.5, 0.5, "interior_tensile_fraction")[0] > spec["talk_interior_at_half_min"]
+    assert np.min(fractions(r, lo, hi, "min_P")) < np.min(fractions(g, lo, hi, "min_P"))
