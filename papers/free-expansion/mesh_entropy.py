@@ -21,9 +21,11 @@ of the frame whose specific_energy column holds |v|^2/2 (the only change to the 
 The budget. With T_bar = sum dA n T / N (the n-weighted mean) and <.> the n-weighted mean over
 the mesh, S/Nk = ln T_bar + J_T - <ln n>, J_T = <ln T> - ln T_bar <= 0, so exactly
 
-    Delta S/Nk = ln 4 + ln(T_bar_F / T_bar_0) + (J_T,F - J_T,0) - (J_n,F - J_n,0)
+    Delta S/Nk = ln 4 + ln(T_bar_F / T_bar_0) + (J_T,F - J_T,0) - (J_n,F - J_n,0) + ln(N_0 / N_F)
 
-with J_n = <ln n> - ln(N/V) (V = V_F or V_0). Energy conservation gives the first term:
+with J_n = <ln n> - ln(N/V) (V = V_F or V_0), N the mesh sum of n dA of each frame (which
+differs from the particle number by the quadrature, ~1e-5 at node spacing 1: the identity carries
+that as a last term ln(N_0/N_F)). Energy conservation gives the first term:
 sum dA n T = E - K_flow, K_flow = sum dA rho |<v>|^2/2 (the kinetic energy the fields call flow),
 and K_flow = 0 at rest, so T_bar_F / T_bar_0 = 1 - K_flow,F / E.
 """
@@ -121,8 +123,9 @@ def mean_terms(frames: list) -> dict:
 
 def delta_s(t0: dict, t: dict) -> float:
     """Delta S/Nk between two frames, each S per the particle number of its own fields (the mesh
-    sum of n dA, N to 1e-5 at node spacing 1), so that the budget is an identity."""
-    return t["S"] / t["N"] - t0["S"] / t0["N"]
+    sum of n dA, N to 1e-5 at node spacing 1): S/N = <ln T> - <ln n> exactly, and written so it is
+    linear in the terms, so that Delta S/Nk of the plateau's mean terms is the mean of the frames'."""
+    return (t["mean_lnT"] - t["mean_lnn"]) - (t0["mean_lnT"] - t0["mean_lnn"])
 
 
 def budget(t0: dict, tf: dict, v0: float, vf: float) -> dict:
@@ -139,6 +142,8 @@ def budget(t0: dict, tf: dict, v0: float, vf: float) -> dict:
         "final_density_nonuniformity -J_n,F": -jn_f,
         "initial_temperature_nonuniformity -J_T,0": -jt_0,
         "initial_edge_smear +J_n,0": jn_0,
+        # the fields' particle numbers differ from N (and from each other) by the mesh quadrature
+        "mesh_quadrature ln(N_0/N_F)": math.log(t0["N"] / tf["N"]),
     }
     parts["sum"] = float(sum(parts.values()))
     parts["equals Delta S/Nk"] = dS

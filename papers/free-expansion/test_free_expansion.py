@@ -128,10 +128,11 @@ def test_entropy_rises_to_a_plateau_below_ln4(quick):
     assert abs(e["ln4"] - np.log(4.0)) < 1e-15
     assert band["min"] < e["plateau"]["dS_spam"] < band["max"] < e["ln4"], e["plateau"]
     # at rest the fields' mean temperature is the SPAM energy per particle (E_MD/N + m w(0)/2),
-    # to the mesh quadrature; at the plateau it is lower by the energy the fields call flow
+    # to the mesh quadrature (sum_R dA w(R - x) = 1 to ~1e-5 at node spacing 1); at the plateau
+    # it is lower by the energy the fields call flow
     p = e["plateau"]
     T = quick["temperature"]
-    assert abs(p["T_bar_0"] - (T["energy_per_particle"] + T["w0"] / 2)) < 1e-6
+    assert abs(p["T_bar_0"] - (T["energy_per_particle"] + T["w0"] / 2)) < ENTROPY["T_bar_0_vs_energy_abs_tol"]
     assert p["T_bar_F"] < p["T_bar_0"]
 
 
