@@ -95,7 +95,10 @@ def test_front_advances_monotonically(quick):
 def test_front_between_wall_and_ritter(quick):
     for r in quick["runs"]:
         T, Z = np.array(r["T"]), np.array(r["Z"])
-        assert np.all(Z >= EXPECTED["wall_lower_bound"] - EXPECTED["front_start"]["abs_tol"]), r["variant"]
+        # the talk's cut faces first snap inwards (they lose a third of their neighbours)
+        lower = EXPECTED["wall_lower_bound"] - (EXPECTED["talk_snap_inwards_max"] if r["variant"] == "talk"
+                                                 else EXPECTED["front_start"]["abs_tol"])
+        assert np.all(Z >= lower), r["variant"]
         assert np.all(Z <= 1.0 + 2.0 * T + EXPECTED["ritter_upper_bound_tolerance"]), r["variant"]
 
 
@@ -148,7 +151,8 @@ def test_talk_release_is_slower_and_adds_the_cut_energy(quick):
     spec = EXPECTED["talk"]
     assert t["slopes"]["2-4"] < g["slopes"]["2-4"] - spec["slope_2_4_below_gated_by"], (t["slopes"], g["slopes"])
     assert t["Z_at"]["4.0"] < g["Z_at"]["4.0"]
-    # removing gates changes no energy; removing periodic sides takes the cut's neighbours away
+    # removing gates changes no energy; removing periodic sides gives the gradient potential two
+    # new faces (the jump counts the add-ons' energy; the EOS part of the cut follows in the first steps)
     assert g["release_energy_jump"] == 0.0
     assert t["release_energy_jump"] > 0.0
     assert t["energy_drift_engine"] < spec["release_energy_drift_max"]
@@ -182,5 +186,65 @@ def test_tensile_regions_talk(quick):
     r, g = run_of(quick, "talk", 25), gated(quick)
     lo, hi = spec["talk_T_range"]
     assert np.all(fractions(r, lo, hi) > spec["talk_fraction_min"])
-    assert fractions(r, 0.5, 0.5, "interior_tensile_fraction")[0] > spec["talk_interior_at_half_min"]
+    # frames fall within 0.05 of T = 0.5
+    assert fractions(r, 0.45, 0.55, "interior_tensile_fraction")[0] > spec["talk_interior_at_half_min"]
     assert np.min(fractions(r, lo, hi, "min_P")) < np.min(fractions(g, lo, hi, "min_P"))
+
+
+FULL = json.loads((HERE / "expected.json").read_text())["full"]
+
+
+def test_full_run_claims():
+    """README.md's numbers of the full run, read from the committed results.json (nothing is run):
+    the talk's t_10240 = 2 t_2560 = 4 t_640 with g L fixed, the fronts against Martin & Moyce, the
+    talk's release against the gated one, and the tensile regions."""
+    res = json.loads((HERE / "results.json").read_text())
+    assert res["quick"] is False
+    for variant in ("gated", "talk"):
+        assert sorted(r["L"] for r in res["runs"] if r["variant"] == variant) == FULL["sizes"], variant
+    sc = FULL["scaling_gated"]
+    pairs = res["scaling"]["gated"]["ratios"]
+    assert [[p["N_small"], p["N_large"]] for p in pairs] == sc["pairs"]
+    for pair, each, mean in zip(pairs, sc["each_abs_tol"], sc["mean_abs_tol"]):
+        assert pair["expected"] == sc["expected"]
+        got = [x for x in pair["t_ratio_by_Z"] if x is not None]
+        assert len(got) >= 8, pair
+        assert max(abs(x - sc["expected"]) for x in got) < each, pair
+        assert abs(pair["mean"] - sc["expected"]) < mean, pair
+    # the larger pair is closer to the talk's factor 2 than the smaller one
+    assert abs(pairs[1]["mean"] - 2.0) < abs(pairs[0]["mean"] - 2.0)
+    assert res["scaling"]["gated"]["collapse_max_spread_over_Z"] < FULL["collapse_gated_spread_over_Z_max"]
+
+    mm = res["martin_moyce"]
+    zt, zv, ht, hv = reference()
+    for r in res["runs"]:
+        if r["variant"] != "gated" or r["N"] < FULL["gated_slopes_vs_martin_moyce_abs_tol"]["N_min"]:
+            continue
+        for window in ("2-4", "5-9"):
+            assert abs(r["slopes"][window] - mm["slope_" + window]) < FULL["gated_slopes_vs_martin_moyce_abs_tol"]["abs_tol"]
+        for tau in FULL["H_vs_martin_moyce"]["tau"]:
+            assert abs(np.interp(tau, r["tau"], r["H"]) - np.interp(tau, ht, hv)) < FULL["H_vs_martin_moyce"]["abs_tol"]
+
+    talk = sorted((r for r in res["runs"] if r["variant"] == "talk"), key=lambda r: r["L"])
+    gated_runs = sorted((r for r in res["runs"] if r["variant"] == "gated"), key=lambda r: r["L"])
+    slopes = [r["slopes"]["2-4"] for r in talk]
+    assert slopes == sorted(slopes) and FULL["talk_slope_2_4_rises_with_N"]
+    assert abs(slopes[-1] - mm["slope_2-4"]) < FULL["talk_largest_slope_2_4_vs_martin_moyce_abs_tol"]
+    for t, g in zip(talk, gated_runs):
+        assert t["slopes"]["2-4"] < g["slopes"]["2-4"] and t["slopes"]["5-9"] < g["slopes"]["5-9"], t["L"]
+        assert g["release_energy_jump"] == 0.0
+    jumps = [r["release_energy_jump_over_gravity_released"] for r in talk]
+    band = FULL["talk_release_energy_jump_ratio_per_doubling"]
+    for small, large in zip(jumps, jumps[1:]):
+        assert band["min"] < small / large < band["max"], jumps
+
+    spec = FULL["tensile"]
+    for g in gated_runs:
+        assert np.nanmax(fractions(g, 0.0, spec["gated_interior_T_max"], "interior_tensile_fraction")) \
+            < spec["gated_interior_fraction_max"], g["N"]
+        assert np.min(fractions(g, 0.0, spec["gated_interior_T_max"], "min_P")) > spec["gated_min_P_before_T_max"], g["N"]
+        assert np.min(fractions(g, spec["gated_late_T_min"], 99.0)) > spec["gated_late_fraction_min"], g["N"]
+    near = (spec["talk_T"] - 0.05, spec["talk_T"] + 0.05)   # frames fall within 0.05 of the target T
+    for t in talk:
+        assert fractions(t, *near)[0] > spec["talk_fraction_min"], t["N"]
+        assert fractions(t, *near, "min_P")[0] < spec["talk_min_P_max"], t["N"]
