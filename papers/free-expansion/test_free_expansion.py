@@ -185,3 +185,27 @@ def test_entropy_is_mesh_converged(quick):
     assert coarse["spacing"][0] > default["spacing"][0] > fine["spacing"][0]
     assert abs(fine["dS_last_frame"] - default["dS_last_frame"]) < ENTROPY["mesh_fine_abs_tol"]
     assert abs(coarse["dS_last_frame"] - default["dS_last_frame"]) < ENTROPY["mesh_coarse_abs_tol"]
+
+
+FULL = json.loads((HERE / "expected.json").read_text())["full"]
+
+
+def test_full_run_entropy():
+    """README.md's entropy numbers of the full run, read from the committed results.json."""
+    e = json.loads((HERE / "results.json").read_text())["entropy"]
+    p = e["plateau"]
+    assert FULL["entropy_plateau_dS"]["min"] < p["dS_spam"] < FULL["entropy_plateau_dS"]["max"] < e["ln4"]
+    assert p["dS_spam_std"] < FULL["entropy_plateau_std_max"]
+    assert abs(p["dS_md_with_self_term"] - p["dS_spam"]) < FULL["entropy_twins_abs_tol"]
+    assert e["twins"]["rho_v_fields_identical"] == e["twins"]["frames"] > 0
+    rows = {r["field_h"]: r for r in e["budget_by_field_h"]}
+    for h, (lo, hi) in ((4.5, FULL["entropy_dS_by_field_h"]["4.5"]), (6.0, FULL["entropy_dS_by_field_h"]["6.0"])):
+        assert lo < rows[h]["budget"]["sum"] < hi, h
+    for r in rows.values():
+        b = r["budget"]
+        assert abs(b["sum"] - b["equals Delta S/Nk"]) < FULL["entropy_budget_identity_abs_tol"]
+        pred = r["predictions"]["initial_edge_smear_straight_edges"]
+        assert abs(b["initial_edge_smear +J_n,0"] / pred - 1) < FULL["entropy_edge_smear_vs_straight_edges_rel_tol"]
+    s = e["series"]
+    early = [d for t, d in zip(s["t"], s["dS_spam"]) if 0 < t <= FULL["entropy_early_t_max"] + 1e-9]
+    assert len(early) >= 5 and max(abs(d) for d in early) < FULL["entropy_early_abs_dS_max"]
