@@ -11,7 +11,8 @@
 //! | `continuum` | none (dissipation, or `P(rho, e)`) | its own | none | refused |
 //!
 //! Adding a model: its type in `isomorph_core::model` (a variant of [`Model`]), a
-//! [`Registration`] for it in a file here, and one line in [`registration!`]'s dispatch.
+//! [`Registration`] for it in a file here; it is dispatched through
+//! [`isomorph_core::each_model!`], the one match over the models.
 //! Each engine's time-step limits are the engine's own ([`Dynamics::time_step_limits`]).
 //!
 //! [`Dynamics::time_step_limits`]: isomorph_core::integrator::Dynamics::time_step_limits
@@ -24,6 +25,7 @@ mod eam;
 mod lucy;
 
 use isomorph_core::addons::CoreSpec;
+use isomorph_core::each_model;
 use isomorph_core::geometry::SimulationBox;
 use isomorph_core::model::{EmbeddingSpec, Model};
 use isomorph_core::neighbourhood::Neighbourhood;
@@ -111,23 +113,10 @@ pub trait Registration {
     fn lammps_potential(&self, base_dir: &Path) -> Result<LammpsPotential>;
 }
 
-/// Calls `$body` with `$m` bound to the [`Registration`] of `$model`'s kind: the one place a
-/// new model is registered.
-macro_rules! registration {
-    ($model:expr, $m:ident => $body:expr) => {
-        match $model {
-            Model::Lucy($m) => $body,
-            Model::Barotropic($m) => $body,
-            Model::Eam($m) => $body,
-            Model::Continuum($m) => $body,
-        }
-    };
-}
-
 /// The model engine `kind` runs for `model`: the model itself where it is that engine's own,
 /// else its twin.
 pub fn engine_model(model: &Model, kind: EngineKind) -> Result<Model> {
-    if registration!(model, m => m.native(kind)) { Ok(model.clone()) } else { registration!(model, m => m.twin(kind)) }
+    if each_model!(model, m => m.native(kind)) { Ok(model.clone()) } else { each_model!(model, m => m.twin(kind)) }
 }
 
 /// The MD model of `model`: itself or its MD twin.
@@ -147,13 +136,13 @@ pub fn build_model_engine<const D: usize>(
     ctx: &BuildContext<'_, D>,
 ) -> Result<Engine<D>> {
     let own = engine_model(model, kind)?;
-    if !registration!(&own, m => m.native(kind)) {
+    if !each_model!(&own, m => m.native(kind)) {
         return Err(CoreError::invalid(
             "model",
             format!("a model engine `{kind:?}` can run; the twin of `{}` is not one", model.kind_name()),
         ));
     }
-    registration!(&own, m => m.build(kind, ctx))
+    each_model!(&own, m => m.build(kind, ctx))
 }
 
 /// Builds engine `kind` for the scene's model in box `bx`, for a run that starts as `start` says.
@@ -186,12 +175,12 @@ pub fn build_engine<const D: usize>(scene: &Scene, kind: EngineKind, bx: &Simula
 /// `dimension` dimensions: `sum_i m_i^2 w(0)/2` for the Lucy pair twin, 0 for every
 /// embedded-atom twin; an error for a model without an MD twin.
 pub fn energy_offset(model: &Model, masses: &[f64], dimension: usize) -> Result<f64> {
-    registration!(model, m => m.energy_offset(masses, dimension))
+    each_model!(model, m => m.energy_offset(masses, dimension))
 }
 
 /// The potential LAMMPS runs for `model`'s MD side, or an error saying why there is none.
 pub fn lammps_potential(model: &Model, base_dir: &Path) -> Result<LammpsPotential> {
-    registration!(model, m => m.lammps_potential(base_dir))
+    each_model!(model, m => m.lammps_potential(base_dir))
 }
 
 /// The refusal of a scene that LAMMPS (or an MD twin) cannot run, with the reason.

@@ -111,18 +111,20 @@ pub trait ModelSpec {
 }
 
 /// Calls `$body` with `$m` bound to `$model`'s inner type: with the enum's variant, the one
-/// place a new model is added in this crate.
+/// place a new model is added. The registry dispatches through it too, so a model's
+/// registration needs no match of its own.
+#[macro_export]
 macro_rules! each_model {
     ($model:expr, $m:ident => $body:expr) => {
         match $model {
-            Model::Lucy($m) => $body,
-            Model::Barotropic($m) => $body,
-            Model::Eam($m) => $body,
-            Model::Continuum($m) => $body,
+            $crate::model::Model::Lucy($m) => $body,
+            $crate::model::Model::Barotropic($m) => $body,
+            $crate::model::Model::Eam($m) => $body,
+            $crate::model::Model::Continuum($m) => $body,
         }
     };
 }
-use each_model;
+pub use each_model;
 
 impl ModelSpec for LucyModel {
     fn kind_name(&self) -> &'static str {
