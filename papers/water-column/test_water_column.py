@@ -220,6 +220,7 @@ def test_full_run_claims():
     for r in res["runs"]:
         if r["variant"] != "gated" or r["N"] < FULL["gated_slopes_vs_martin_moyce_abs_tol"]["N_min"]:
             continue
+        assert r["max_relative_error_vs_mm"] < FULL["gated_Z_vs_martin_moyce_max_relative_error"]["max"], r["N"]
         for window in ("2-4", "5-9"):
             assert abs(r["slopes"][window] - mm["slope_" + window]) < FULL["gated_slopes_vs_martin_moyce_abs_tol"]["abs_tol"]
         for tau in FULL["H_vs_martin_moyce"]["tau"]:
