@@ -426,7 +426,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
     }
 
     /// The explicit stability limits for `state` (whose density is current): sound
-    /// `0.25 h/c_max`, viscous `0.125 rho_min h^2/(eta + eta_V)` (0.1 for the one-pass
+    /// `0.25 h/c_max`, viscous `0.125 rho_min h^2/(eta + eta_V)` (0.035 for the one-pass
     /// operator), conductive
     /// `0.1 rho_min c_v h^2/kappa` (THEORY.md 10.3-10.6), each only when its term is on.
     fn time_step_limits(&self, state: &ParticleState<D>) -> Vec<TimeStepLimit> {
@@ -445,12 +445,13 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
         if let Some(v) = self.physics.viscosity
             && v.shear + v.bulk > 0.0
         {
-            // The one-pass operator damps the shortest waves fastest, at about 2.17 nu on the
-            // h = 3 lattice: at 0.125 rho h^2/eta that is dt times the rate 2.4, beyond velocity
-            // Verlet's limit of 2; 0.1 gives 1.95.
+            // The one-pass operator damps the shortest waves fastest, at about 2.16 nu (2D) and
+            // 2.84 nu (3D) on the h = 3 lattice, and velocity Verlet and leapfrog as they run
+            // velocity-dependent rates are stable on a decay mode only for rate * dt <= 1
+            // (THEORY.md 10.1, 10.4): 0.035 keeps that product at 0.68 (2D) and 0.89 (3D).
             let (coefficient, formula) = match v.operator {
                 ViscousOperator::TwoPass => (0.125, "0.125 rho_min h^2/(eta + eta_V)"),
-                ViscousOperator::OnePass => (0.1, "0.1 rho_min h^2/(eta + eta_V) (one-pass)"),
+                ViscousOperator::OnePass => (0.035, "0.035 rho_min h^2/(eta + eta_V) (one-pass)"),
             };
             limits.push(TimeStepLimit {
                 name: "viscous",
