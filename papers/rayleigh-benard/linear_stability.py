@@ -271,6 +271,37 @@ def compressible_growth_rate(case: CompressibleCase, k: float, n: int = 48) -> c
     return complex(compressible_spectrum(case, k, n)[0])
 
 
+def compressible_mode(case: CompressibleCase, k: float, n: int = 48):
+    """The fastest-growing mode: (s, z, fields) with fields = {"rho", "u", "w", "T"} on the
+    Chebyshev points z, scaled to max |w| = 1 and made real. The physical perturbation is
+    rho cos(kx), -u sin(kx), w cos(kx), T cos(kx) (u = i u_hat)."""
+    a, b = compressible_matrices(case, k, n)
+    values, vectors = scipy.linalg.eig(a, b)
+    ok = np.isfinite(values) & (np.abs(values) < 1e6)
+    index = np.flatnonzero(ok)[np.argmax(values[ok].real)]
+    vector = vectors[:, index]
+    m = n + 1
+    w = vector[2 * m : 3 * m]
+    vector = vector / w[np.argmax(np.abs(w))]
+    z, _ = chebyshev(n)
+    fields = {name: vector[i * m : (i + 1) * m].real for i, name in enumerate(("rho", "u", "w", "T"))}
+    return complex(values[index]), z, fields
+
+
+def interpolate(z_nodes: np.ndarray, values: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Barycentric interpolation from the Chebyshev points of `chebyshev` to z in [0, 1]."""
+    n = len(z_nodes) - 1
+    weights = (-1.0) ** np.arange(n + 1) * np.where((np.arange(n + 1) == 0) | (np.arange(n + 1) == n), 0.5, 1.0)
+    diff = z[:, None] - z_nodes[None, :]
+    exact = np.isclose(diff, 0.0, atol=1e-14)
+    diff[exact] = 1.0
+    terms = weights / diff
+    result = (terms @ values) / terms.sum(axis=1)
+    rows, cols = np.nonzero(exact)
+    result[rows] = values[cols]
+    return result
+
+
 def compressible_critical_rayleigh_at(case: CompressibleCase, k: float, n: int = 48) -> float:
     """The Rayleigh number at which the growth rate of wavenumber k crosses zero, at the case's
     epsilon, G, gamma and Pr (the diffusivities varied together)."""
