@@ -141,6 +141,10 @@ class CompressibleCase:
     kc: float  # kappa/(R rho_m L sqrt(R T_m))
     gamma: float = 2.0
     mu_bulk: float = 0.0
+    # A lattice shear modulus G_s = lattice_stiffness * P0(z) (units rho_m T_m), which a SPAM
+    # particle lattice under pressure has (NOTES.md: a shear wave in the ideal gas oscillates):
+    # the stress G_s (grad xi + grad xi^T - I div xi) of the displacement xi, s xi = v.
+    lattice_stiffness: float = 0.0
 
     @property
     def c_v(self) -> float:
@@ -211,7 +215,8 @@ def base_state(case: CompressibleCase, z: np.ndarray, weights: np.ndarray):
 
 
 def compressible_matrices(case: CompressibleCase, k: float, n: int):
-    """A and B of A x = s B x for x = (rho, u_hat, w, T) on the n + 1 points."""
+    """A and B of A x = s B x for x = (rho, u_hat, w, T) on the n + 1 points, and with a lattice
+    stiffness also the displacements (xi_hat, xi_w), s xi = v, zero at the walls."""
     z, d = chebyshev(n)
     t0, dt0, rho0, drho0, p0 = base_state(case, z, clenshaw_curtis_weights(n))
     m = n + 1
@@ -220,9 +225,11 @@ def compressible_matrices(case: CompressibleCase, k: float, n: int):
     lap = d2 - k * k * eye
     diag = np.diag
     mu, mub, kc, g, cv = case.mu, case.mu_bulk, case.kc, case.gravity, case.c_v
-    R, U, W, T = (slice(i * m, (i + 1) * m) for i in range(4))
-    a = np.zeros((4 * m, 4 * m))
-    b = np.zeros((4 * m, 4 * m))
+    elastic = case.lattice_stiffness > 0.0
+    fields = 6 if elastic else 4
+    R, U, W, T, XU, XW = (slice(i * m, (i + 1) * m) for i in range(6))
+    a = np.zeros((fields * m, fields * m))
+    b = np.zeros((fields * m, fields * m))
     # Continuity.
     b[R, R] = eye
     a[R, U] = k * diag(rho0)
@@ -248,8 +255,21 @@ def compressible_matrices(case: CompressibleCase, k: float, n: int):
     a[T, W] = -cv * diag(rho0 * dt0) - diag(p0) @ d
     a[T, U] = k * diag(p0)
     a[T, T] = kc * lap
-    # No slip, fixed temperature: u_hat = w = T = 0 at z = 0 and z = 1.
-    for block in (U, W, T):
+    if elastic:
+        # div of G (grad xi + grad xi^T - I div xi), G = G(z): for (xi_hat, xi_w) as for (u_hat, w),
+        # x: G (D^2 - k^2) xi_hat + G' (D xi_hat + k xi_w);  z: G (D^2 - k^2) xi_w + G' (D xi_w + k xi_hat).
+        gs = case.lattice_stiffness * p0
+        dgs = case.lattice_stiffness * (drho0 * t0 + rho0 * dt0)
+        b[XU, XU] = eye
+        a[XU, U] = eye
+        b[XW, XW] = eye
+        a[XW, W] = eye
+        a[U, XU] = diag(gs) @ lap + diag(dgs) @ d
+        a[U, XW] = k * diag(dgs)
+        a[W, XW] = diag(gs) @ lap + diag(dgs) @ d
+        a[W, XU] = k * diag(dgs)
+    # No slip, fixed temperature: u_hat = w = T = 0 at z = 0 and z = 1 (and xi = 0 there).
+    for block in (U, W, T, XU, XW)[:fields - 1]:
         for j in (0, m - 1):
             row = block.start + j
             a[row] = 0.0
@@ -262,7 +282,12 @@ def compressible_spectrum(case: CompressibleCase, k: float, n: int = 48) -> np.n
     """The finite eigenvalues s (growth rates, units sqrt(R T_m)/L), largest real part first."""
     a, b = compressible_matrices(case, k, n)
     values = scipy.linalg.eigvals(a, b)
-    values = values[np.isfinite(values) & (np.abs(values) < 1e6)]
+    keep = np.isfinite(values) & (np.abs(values) < 1e6)
+    if case.lattice_stiffness > 0.0:
+        # With displacements, every static deformation is an s = 0 mode (continuity then fixes
+        # rho only up to a function of z); they are not motions of the fluid.
+        keep &= np.abs(values) > 1e-9
+    values = values[keep]
     return values[np.argsort(-values.real)]
 
 

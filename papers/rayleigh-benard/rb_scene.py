@@ -103,6 +103,13 @@ def initial_state(rows: int, kind: str, case, params, perturbation: str, amplitu
         s = np.sin(math.pi * y / L)
         vx = 2 * s * np.cos(math.pi * y / L) * (math.pi / L) * np.sin(n * k * x)  # d psi/dy
         vy = -(s**2) * n * k * np.cos(n * k * x)  # -d psi/dx
+    elif perturbation == "rowmode":
+        # The lattice row mode v_x = A (-1)^row (rows in file order), which the two-pass
+        # operator's velocity gradient does not see; v_y kept zero, so the amplitude is set on v_x.
+        n_rows = rows
+        row = np.repeat(np.arange(n_rows), len(x) // n_rows)
+        vx = (-1.0) ** row * amplitude
+        return x, y, vx, vy, t
     elif perturbation == "random":
         rng = np.random.default_rng(seed)
         vx = rng.normal(size=x.shape)
@@ -148,7 +155,7 @@ def write_xyz(path: str, params, x, y, vx, vy, t) -> None:
 
 
 def scene(name: str, params, operator: str, dt: float, steps: int, every: int, thermo_every: int, integrator: str,
-          settle_steps: int = 0, damping: float = 10.0):
+          settle_steps: int = 0, damping: float = 10.0, h: float = 3.0, core: tuple | None = None):
     """The scene; with settle_steps > 0, two stages: a drag of time `damping` (the lattice
     rearranges under pressure and gravity into a disordered conduction state), then free."""
     stages = {}
@@ -158,6 +165,7 @@ def scene(name: str, params, operator: str, dt: float, steps: int, every: int, t
             {"name": "free", "steps": steps},
         ]}
         steps += settle_steps
+    model_extra = {"core": {"eps": core[0], "sigma": core[1]}} if core else {}
     return stages | {
         "name": name,
         "description": (
@@ -172,7 +180,7 @@ def scene(name: str, params, operator: str, dt: float, steps: int, every: int, t
         "engine": "spam",
         "model": {
             "kind": "continuum",
-            "h": 3.0,
+            "h": h,
             "eos": {"kind": "ideal-gas", "gamma": 2.0},
             "viscosity": {"shear": params["eta"], "bulk": 0.0, "operator": operator},
             "conduction": {"kappa": params["kappa"]},
@@ -182,7 +190,7 @@ def scene(name: str, params, operator: str, dt: float, steps: int, every: int, t
                 "lower": {"velocity": [0.0, 0.0], "temperature": params["T_bottom"]},
                 "upper": {"velocity": [0.0, 0.0], "temperature": params["T_top"]},
             },
-        },
+        } | model_extra,
         "integrator": integrator,
         "dt": dt,
         "steps": steps,
@@ -216,6 +224,9 @@ def main() -> None:
     p.add_argument("--thermo-every", type=int, default=50)
     p.add_argument("--settle-steps", type=int, default=0, help="a first, damped stage of this many steps")
     p.add_argument("--damping", type=float, default=10.0, help="the settle stage's drag time")
+    p.add_argument("--h", type=float, default=3.0, help="Lucy kernel support")
+    p.add_argument("--core", type=float, nargs=2, default=None, metavar=("EPS", "SIGMA"),
+                   help="Hoover's core potential eps (1 - r^2/sigma^2)^4 against pairing")
     p.add_argument("--from-state", default=None, help="positions and specific energies from this extxyz file")
     a = p.parse_args()
     _, _, ay = lattice_shape(a.rows, a.lattice)
@@ -227,10 +238,12 @@ def main() -> None:
     write_xyz(os.path.join(a.out, "initial.xyz"), params, x, y, vx, vy, t)
     name = os.path.basename(os.path.normpath(a.out))
     with open(os.path.join(a.out, "scene.json"), "w") as f:
-        json.dump(scene(name, params, a.operator, a.dt, a.steps, a.every, a.thermo_every, a.integrator, a.settle_steps, a.damping), f, indent=2)
+        json.dump(scene(name, params, a.operator, a.dt, a.steps, a.every, a.thermo_every, a.integrator, a.settle_steps, a.damping, a.h,
+                   tuple(a.core) if a.core else None), f, indent=2)
         f.write("\n")
     params.update({"perturbation": a.perturbation, "amplitude": a.amplitude, "operator": a.operator, "dt": a.dt,
-                   "from_state": a.from_state, "settle_steps": a.settle_steps, "damping": a.damping})
+                   "from_state": a.from_state, "settle_steps": a.settle_steps, "damping": a.damping,
+                   "h": a.h, "core": a.core})
     with open(os.path.join(a.out, "params.json"), "w") as f:
         json.dump(params, f, indent=2)
         f.write("\n")
