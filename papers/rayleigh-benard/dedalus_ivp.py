@@ -165,6 +165,16 @@ def run(args) -> dict:
             rows.append([solver.sim_time, *values])
             if not np.all(np.isfinite(values)):
                 raise RuntimeError(f"not finite at t = {solver.sim_time}")
+            # Steady: both wall Nusselt numbers within `steady_tolerance` (relative) over the last
+            # `average_window` time units, after the kinetic energy has grown (or decayed) away from
+            # its start.
+            recent = [r for r in rows if r[0] >= solver.sim_time - args.average_window]
+            if (solver.sim_time > args.min_time and rows[0][0] < solver.sim_time - args.average_window
+                    and len(recent) > 10):
+                nus = np.array([r[2:4] for r in recent])
+                if np.ptp(nus) < args.steady_tolerance * np.abs(nus).mean():
+                    logger.warning("steady at t = %.1f (Nu = %.6f)", solver.sim_time, nus.mean())
+                    break
             if len(rows) % 50 == 0:
                 logger.warning("t = %.1f KE = %.3e Nu = %.4f %.4f", solver.sim_time, values[0], values[1], values[2])
     seconds = time.time() - start
@@ -178,7 +188,7 @@ def run(args) -> dict:
         "Ra": case.rayleigh, "Ra_cv": case.rayleigh_cv, "Ra_c_k_pi": ra_c, "Ra_over_Ra_c": case.rayleigh / ra_c,
         "Pr": case.prandtl, "epsilon": eps, "G": G, "gamma": gamma, "mu": mu, "kc": kc,
         "stop_time": solver.sim_time, "iterations": solver.iteration, "seconds": seconds,
-        "average_window": args.average_window,
+        "average_window": args.average_window, "steady_tolerance": args.steady_tolerance,
         "Nu_bottom": float(tail[:, 2].mean()), "Nu_top": float(tail[:, 3].mean()),
         "Nu_spread_in_window": float(np.ptp(tail[:, 2:4])),
         "kinetic_energy": float(tail[:, 1].mean()),
@@ -223,7 +233,9 @@ def main() -> None:
     p.add_argument("--max-dt", type=float, default=0.5)
     p.add_argument("--stop-time", type=float, default=2000.0)
     p.add_argument("--sample-every", type=float, default=1.0)
-    p.add_argument("--average-window", type=float, default=200.0)
+    p.add_argument("--average-window", type=float, default=100.0)
+    p.add_argument("--steady-tolerance", type=float, default=1e-5)
+    p.add_argument("--min-time", type=float, default=300.0, help="no steady-state stop before this time")
     p.add_argument("--amplitude", type=float, default=1e-3)
     p.add_argument("--fields", action="store_true")
     args = p.parse_args()

@@ -103,6 +103,26 @@ def initial_state(rows: int, kind: str, case, params, perturbation: str, amplitu
         s = np.sin(math.pi * y / L)
         vx = 2 * s * np.cos(math.pi * y / L) * (math.pi / L) * np.sin(n * k * x)  # d psi/dy
         vy = -(s**2) * n * k * np.cos(n * k * x)  # -d psi/dx
+    elif perturbation.startswith("dedalus:"):
+        # Velocity and temperature of a Dedalus state (dedalus_ivp.py --fields), in units of
+        # L, T_m and sqrt(T_m): a SPAM run started on the spectral solution.
+        from scipy.interpolate import RegularGridInterpolator
+
+        f = np.load(perturbation.split(":", 1)[1])
+        xs, zs = f["x"][:, 0], f["z"][0, :]
+        order = np.argsort(zs)
+        xs_p = np.concatenate([xs, [xs[0] + 2.0]])
+        points = np.column_stack([(x / L) % 2.0, np.clip(y / L, zs.min(), zs.max())])
+        values = {}
+        for name in ("u", "w", "T"):
+            g = f[name][:, order]
+            g = np.vstack([g, g[:1]])
+            values[name] = RegularGridInterpolator((xs_p, zs[order]), g)(points)
+        # Inside the first grid point from each wall the Chebyshev grid has no nodes: clip, then
+        # let the walls take over.
+        vx, vy = values["u"] * math.sqrt(T_MEAN), values["w"] * math.sqrt(T_MEAN)
+        t = values["T"] * T_MEAN
+        return x, y, vx, vy, t
     elif perturbation == "rowmode":
         # The lattice row mode v_x = A (-1)^row (rows in file order), which the two-pass
         # operator's velocity gradient does not see; v_y kept zero, so the amplitude is set on v_x.
@@ -118,7 +138,7 @@ def initial_state(rows: int, kind: str, case, params, perturbation: str, amplitu
         vy -= vy.mean()
     elif perturbation != "none":
         raise SystemExit(f"--perturbation: mode, sin1, sin2, random or none, got {perturbation!r}")
-    if perturbation != "none":
+    if perturbation != "none" and amplitude > 0:
         scale = amplitude / np.abs(vy).max()
         vx, vy = vx * scale, vy * scale
     return x, y, vx, vy, t

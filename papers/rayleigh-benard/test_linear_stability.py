@@ -45,3 +45,18 @@ def test_compressible_growth_rate_is_real_at_onset_and_changes_sign():
     above = ls.compressible_growth_rate(case.at_rayleigh(1.1 * ra), math.pi, 24)
     assert below.real < 0 < above.real
     assert abs(above.imag) < 1e-9 and abs(below.imag) < 1e-9
+
+
+def test_lattice_stiffness_zero_is_the_fluid_and_a_stiff_lattice_does_not_convect():
+    from dataclasses import replace
+
+    case = ls.CompressibleCase(epsilon=0.5, gravity=0.5, mu=1.0, kc=2.0)
+    ra = ls.compressible_critical_rayleigh_at(case, math.pi, 24)
+    fluid = ls.compressible_growth_rate(case.at_rayleigh(4 * ra), math.pi, 24)
+    assert fluid.real > 0.1
+    # A shear modulus of 0.1% of P makes the onset oscillatory and slower; 1.4% (the SPAM lattice
+    # at h = 3, NOTES.md) stabilises the layer at 4 Ra_c.
+    soft = ls.compressible_growth_rate(replace(case, lattice_stiffness=0.001).at_rayleigh(4 * ra), math.pi, 24)
+    stiff = ls.compressible_growth_rate(replace(case, lattice_stiffness=0.014).at_rayleigh(4 * ra), math.pi, 24)
+    assert 0 < soft.real < fluid.real and abs(soft.imag) > 0.01
+    assert stiff.real < 0
