@@ -38,6 +38,10 @@ alpha = 1/T_m:  Ra = g alpha Delta T L^3/(nu D_T) = G epsilon c_p/(mu kc),  Pr =
 (With c_v in D_T instead, Ra_v = Ra c_v/c_p = Ra/gamma; the Boussinesq limit of the compressible
 equations is the c_p one, which `test_linear_stability.py` checks.)
 
+Optionally (`CompressibleCase.lattice_stiffness`), the momentum equation gets the stress of a shear
+modulus G_s = lattice_stiffness * P0(z) acting on the displacement xi (s xi = v, xi = 0 at the walls):
+a Kelvin-Voigt model of a SPAM particle lattice under pressure, which is elastic (NOTES.md 4.2).
+
 Run it for the numbers of NOTES.md:  python linear_stability.py [--json]
 """
 
