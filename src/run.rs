@@ -1,10 +1,9 @@
 //! `isomorph run`: one scene, one engine, trajectory and summary out.
 
-use crate::engines::{Start, build_engine_for};
-use isomorph_core::integrator::Integrator;
+use crate::registry::{Start, build_engine_for};
 use isomorph_core::io::{extxyz_frame, write_file_atomically};
 use isomorph_core::observables::Thermo;
-use isomorph_core::runner::{Output, RunConfig, TrajectoryFile, TrajectoryFormat, run_stage};
+use isomorph_core::run::{FrameWriter, LoopConfig, Output, Simulation, TrajectoryFile, TrajectoryFormat, run_loop};
 use isomorph_core::scene::Scene;
 use isomorph_core::{CoreError, Result};
 use serde::Serialize;
@@ -97,38 +96,33 @@ fn run_scene_d<const D: usize>(scene: &Scene, out_dir: &Path, progress: &mut dyn
     let mut files = Vec::new();
     for name in &scene.output.formats {
         let format = TrajectoryFormat::parse(name)?;
-        outputs.push(Box::new(TrajectoryFile::create(out_dir, format, "X")?));
+        outputs.push(Box::new(TrajectoryFile::create(out_dir, format)?));
         files.push(out_dir.join(format.file_name()).display().to_string());
     }
     let mut summaries = Vec::with_capacity(plan.len());
     let mut last_box = first_box.clone();
-    for (k, (stage, bx, mut engine)) in plan.into_iter().enumerate() {
+    for (k, (stage, bx, engine)) in plan.into_iter().enumerate() {
         // A boundary can change between stages: what was periodic is unwrapped as it is
         // (positions stay in the box), and a particle outside a new wall is an error.
         state.validate(&bx).map_err(|e| stage.locate(e))?;
         let conserves_energy = engine.dynamics.conserves_energy();
-        let config = RunConfig {
+        let config = LoopConfig {
             dt: stage.scene.dt,
             steps: stage.scene.steps,
-            frame_every: scene.output.every,
-            thermo_every: scene.output.thermo_every,
-            max_relative_energy_drift: conserves_energy.then_some(scene.output.max_relative_energy_drift),
+            thermo_every: Some(scene.output.thermo_every),
+            max_relative_energy_drift: Some(scene.output.max_relative_energy_drift),
+            check_time_step: true,
+            sample_last: true,
         };
-        let mut integrator = Integrator::<D>::new(stage.scene.integrator);
-        let report = run_stage(
-            engine.dynamics.as_mut(),
-            &mut integrator,
-            &mut state,
-            &bx,
-            &config,
-            &mut outputs,
-            progress,
-            k == 0,
-        )
-        .map_err(|e| stage.locate(e))?;
+        let description = engine.description.clone();
+        let mut sims = [Simulation::new(engine, stage.scene.integrator, state, bx.clone())];
+        let mut frames = FrameWriter { outputs: &mut outputs, every: scene.output.every, record_first: k == 0 };
+        let report = run_loop(&mut sims, &config, &mut [&mut frames], progress).map_err(|e| stage.locate(e))?;
+        let [sim] = sims;
+        state = sim.state;
         summaries.push(StageSummary {
             name: stage.name.clone(),
-            engine: engine.description.clone(),
+            engine: description,
             integrator: stage.scene.integrator.name().into(),
             boundaries: bx
                 .boundaries()
@@ -138,10 +132,10 @@ fn run_scene_d<const D: usize>(scene: &Scene, out_dir: &Path, progress: &mut dyn
             dt: stage.scene.dt,
             steps: stage.scene.steps,
             conserves_energy,
-            max_relative_energy_drift: report.max_relative_energy_drift,
-            thermo: report.thermo,
+            max_relative_energy_drift: report.max_relative_energy_drift[0],
+            thermo: report.thermo.into_iter().next().unwrap_or_default(),
             seconds: report.seconds,
-            warnings: report.warnings,
+            warnings: report.warnings.into_iter().next().unwrap_or_default(),
         });
         last_box = bx;
     }
@@ -150,7 +144,7 @@ fn run_scene_d<const D: usize>(scene: &Scene, out_dir: &Path, progress: &mut dyn
     }
     // The final state, as a restartable initial state for another scene.
     let final_path = out_dir.join("final.xyz");
-    write_file_atomically(&final_path, &extxyz_frame(&state, &last_box, "X"))?;
+    write_file_atomically(&final_path, &extxyz_frame(&state, &last_box))?;
     files.push(final_path.display().to_string());
     let seconds: f64 = summaries.iter().map(|s| s.seconds).sum();
     let last = summaries.last().ok_or_else(|| CoreError::invalid("stages", "at least one stage"))?;

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Free expansion of a 2D Lucy gas, V0 -> 4 V0: the SPAM and MD twins (physics.md sections 2 and 5).
+"""Free expansion of a 2D Lucy gas, V0 -> 4 V0: the SPAM and MD twins (THEORY.md 5 and 13).
 
 Runs `isomorph run scene.json` twice per engine (--set engine=spam and engine=md): a short
 "early" run with dense frames (the fronts, t <= 20) and a "long" run to equilibrium (sparse
@@ -104,11 +104,13 @@ def frames(path: Path) -> list:
         props = hdr.split("Properties=")[1].split()[0].split(":")
         arr = np.array([l.split()[1:] for l in lines[i + 2:i + 2 + n]], dtype=float)
         cols, at = {}, 0
-        for name, _kind, width in zip(props[0::3], props[1::3], props[2::3]):
+        for name, kind, width in zip(props[0::3], props[1::3], props[2::3]):
             w = int(width)
-            if name != "species":
+            if kind != "S":  # the first column: species (older files) or type
                 cols[name] = arr[:, at:at + w] if w > 1 else arr[:, at]
                 at += w
+        if "velo" in cols:  # files since the OVITO names: velo (Velocity); before: vel
+            cols.setdefault("vel", cols["velo"])
         out.append((t, cols))
         i += n + 2
     return out
@@ -455,7 +457,7 @@ def main():
     res = {
         "citation": "Hoover & Hoover, SPAM talk (2010), /work/shared/reference/seed-hoover-2010-spam-talk.txt: Lucy fluid P = rho^2/2, "
                     "free expansion V0 -> 4 V0, trajectory isomorphism with Lucy-potential MD; Hoover & Posch, J. Stat. Phys. 100 (2000) "
-                    "(not read; cited from physics.md section 5); checks from physics.md sections 2 and 5",
+                    "(not read); checks from THEORY.md 5 and 13",
         "quick": args.quick,
         "parameters": {"N": N, "rho0": RHO0, "m": MASS, "h": H, "dt": DT, "integrator": "velocity-verlet",
                        "kT0": 0.0, "lattice": "triangular 40 x 40", "box": [BX, BY], "V_final_over_V0": BX * BY / N * RHO0,

@@ -1,9 +1,10 @@
 //! SPAM accelerations against finite differences of the internal energy
-//! `sum_k m_k e(rho_k)` (physics.md 3.2: SPAM is Newtonian for the many-body potential
+//! `sum_k m_k e(rho_k)` (THEORY.md 6.3: SPAM is Newtonian for the many-body potential
 //! Phi = sum_k m_k e(rho_k), also with unequal masses), and densities against a brute-force
 //! kernel sum.
 
 use isomorph_core::Vector;
+use isomorph_core::eos::LucyFluid;
 use isomorph_core::geometry::{Boundary, SimulationBox};
 use isomorph_core::integrator::{Dynamics, Rates};
 use isomorph_core::kernel::Lucy;
@@ -11,12 +12,12 @@ use isomorph_core::neighbour::ListKind;
 use isomorph_core::neighbourhood::Neighbourhood;
 use isomorph_core::rng::Rng;
 use isomorph_core::state::ParticleState;
-use isomorph_spam::{LucyFluid, SpamEngine};
+use isomorph_spam::SpamEngine;
 use std::f64::consts::PI;
 
 const H: f64 = 3.0;
 
-/// Lucy's w written out from physics.md 1.1, independently of the kernel module.
+/// Lucy's w written out from THEORY.md 1.1, independently of the kernel module.
 fn lucy_w(dimension: usize, r: f64) -> f64 {
     let c = match dimension {
         1 => 5.0 / (4.0 * H),
