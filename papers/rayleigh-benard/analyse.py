@@ -36,6 +36,8 @@ def frames(path: str):
             for name, _, count in zip(props[3::3], props[4::3], props[5::3]):
                 cols[name] = data[:, offset : offset + int(count)].squeeze()
                 offset += int(count)
+            if "velo" in cols:
+                cols["vel"] = cols["velo"]
             meta = {"time": float(header.split("Time=")[1].split()[0])}
             yield meta, cols
 

@@ -175,7 +175,8 @@ def write_xyz(path: str, params, x, y, vx, vy, t) -> None:
 
 
 def scene(name: str, params, operator: str, dt: float, steps: int, every: int, thermo_every: int, integrator: str,
-          settle_steps: int = 0, damping: float = 10.0, h: float = 3.0, core: tuple | None = None):
+          settle_steps: int = 0, damping: float = 10.0, h: float = 3.0, core: tuple | None = None,
+          pressure: str = "symmetric", conduction: str = "two-pass", shifting: float | None = None):
     """The scene; with settle_steps > 0, two stages: a drag of time `damping` (the lattice
     rearranges under pressure and gravity into a disordered conduction state), then free."""
     stages = {}
@@ -186,6 +187,10 @@ def scene(name: str, params, operator: str, dt: float, steps: int, every: int, t
         ]}
         steps += settle_steps
     model_extra = {"core": {"eps": core[0], "sigma": core[1]}} if core else {}
+    if pressure != "symmetric":
+        model_extra["pressure"] = {"form": pressure}
+    if shifting:
+        model_extra["shifting"] = {"diffusivity": shifting}
     return stages | {
         "name": name,
         "description": (
@@ -203,7 +208,7 @@ def scene(name: str, params, operator: str, dt: float, steps: int, every: int, t
             "h": h,
             "eos": {"kind": "ideal-gas", "gamma": 2.0},
             "viscosity": {"shear": params["eta"], "bulk": 0.0, "operator": operator},
-            "conduction": {"kappa": params["kappa"]},
+            "conduction": {"kappa": params["kappa"], "operator": conduction},
             "gravity": [0.0, -params["g"]],
             "walls": {
                 "axis": 1,
@@ -247,6 +252,10 @@ def main() -> None:
     p.add_argument("--h", type=float, default=3.0, help="Lucy kernel support")
     p.add_argument("--core", type=float, nargs=2, default=None, metavar=("EPS", "SIGMA"),
                    help="Hoover's core potential eps (1 - r^2/sigma^2)^4 against pairing")
+    p.add_argument("--pressure", default="symmetric", choices=["symmetric", "difference"],
+                   help="the pressure force: Hoover's symmetric form or the difference form (no lattice stiffness)")
+    p.add_argument("--conduction", default="two-pass", choices=["two-pass", "one-pass"])
+    p.add_argument("--shifting", type=float, default=None, help="particle shifting diffusivity")
     p.add_argument("--from-state", default=None, help="positions and specific energies from this extxyz file")
     a = p.parse_args()
     _, _, ay = lattice_shape(a.rows, a.lattice)
@@ -259,11 +268,12 @@ def main() -> None:
     name = os.path.basename(os.path.normpath(a.out))
     with open(os.path.join(a.out, "scene.json"), "w") as f:
         json.dump(scene(name, params, a.operator, a.dt, a.steps, a.every, a.thermo_every, a.integrator, a.settle_steps, a.damping, a.h,
-                   tuple(a.core) if a.core else None), f, indent=2)
+                   tuple(a.core) if a.core else None, a.pressure, a.conduction, a.shifting), f, indent=2)
         f.write("\n")
     params.update({"perturbation": a.perturbation, "amplitude": a.amplitude, "operator": a.operator, "dt": a.dt,
                    "from_state": a.from_state, "settle_steps": a.settle_steps, "damping": a.damping,
-                   "h": a.h, "core": a.core})
+                   "h": a.h, "core": a.core, "pressure": a.pressure, "conduction": a.conduction,
+                   "shifting": a.shifting})
     with open(os.path.join(a.out, "params.json"), "w") as f:
         json.dump(params, f, indent=2)
         f.write("\n")

@@ -20,12 +20,24 @@
 //!   then stress) or `"one-pass"` (one pair sum along `v_ij`, Morris et al. 1997 /
 //!   Espanol-Revenga 2003, which damps the lattice-scale row modes the two-pass form cannot;
 //!   bulk viscosity at most `(1 + 2/D)` times the shear).
+//! - `pressure`: `{"form": "difference"}` replaces Hoover's symmetric pressure force by the
+//!   difference form `-(1/rho_i) sum_j (m_j/rho_j)(P_j - P_i) grad_i w_ij` (THEORY.md 8.12), which
+//!   is exactly zero for a uniform pressure on any arrangement, so a particle arrangement under
+//!   pressure has no shear stiffness; linear momentum and energy are then conserved only to
+//!   the consistency error of the arrangement. Absent (or `"symmetric"`): Hoover's form.
+//! - `shifting`: `{"diffusivity": D}`: after each step every particle moves down the gradient
+//!   of the particle concentration by `-D dt grad C`, its velocity and temperature re-read at
+//!   the new point (THEORY.md 8.13); zero on a lattice, it keeps an arrangement even without
+//!   a force (with the difference form, which has none).
+//! - `conduction.operator`: `"two-pass"` (default: the SPH temperature gradient, then the
+//!   divergence of the flux) or `"one-pass"` (Brookshaw 1985, Cleary and Monaghan 1999: one
+//!   pair sum in `T_i - T_j`, which damps every lattice mode of the temperature).
 //! - `artificial_viscosity`: `{"alpha": 1, "beta": 2, "epsilon": 0.01}` (`epsilon` optional),
 //!   Monaghan's pair pressure between approaching particles, with `hs = h/2` in `mu_ij`.
 //! - `walls`: `{"axis": 1, "lower": {"velocity": [0, 0], "temperature": 1}, "upper": {...}}`,
 //!   image-particle walls at the ends of a walled axis (THEORY.md 9.2-9.4): particles within `h`
 //!   of a wall are mirrored across it with velocity `2 v_wall - v` and temperature
-//!   `2 T_wall - T` (no `temperature`: an adiabatic wall, images keep `T`). `"slip": true`
+//!   `2 T_wall - T` (a positive tail beyond `T = 3 T_wall/2`; no `temperature`: an adiabatic wall, images keep `T`). `"slip": true`
 //!   makes a free-slip wall (images get the mirrored velocity). An end left out has no
 //!   images (a floor alone: `"lower"` only, on a `reflecting-lower` axis).
 //! - `initial_temperature` or `initial_specific_energy` (at most one): how `e` starts; with
@@ -60,6 +72,73 @@ impl ViscousOperator {
         match self {
             ViscousOperator::TwoPass => "two-pass",
             ViscousOperator::OnePass => "one-pass",
+        }
+    }
+}
+
+/// How the pressure force is discretised (`model.pressure.form`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PressureForm {
+    /// Hoover's symmetric form `-sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) grad_i w_ij`, with the
+    /// work `(1/2) sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) v_ij . grad_i w_ij`: momentum and energy
+    /// exactly conserved pair by pair; the isomorphisms need it. A uniform pressure acting on
+    /// a non-uniform arrangement pushes particles toward lower density, which makes any
+    /// arrangement under pressure an elastic solid (a shear modulus proportional to `P`).
+    #[default]
+    Symmetric,
+    /// The difference form `-sum_j m_j (P_j - P_i)/(rho_i rho_j) grad_i w_ij`, with the work
+    /// `(P_i/rho_i^2) sum_j m_j v_ij . grad_i w_ij` (exactly `(P_i/rho_i^2) d rho_i/dt`, so each
+    /// particle's entropy is kept without dissipation). Exactly zero for a uniform pressure on
+    /// any arrangement: no lattice shear stiffness. The pair forces are not antisymmetric, so
+    /// linear momentum and energy are conserved only as far as `sum_j (m_j/rho_j) grad_i w_ij`
+    /// vanishes (THEORY.md 8.12).
+    Difference,
+}
+
+impl PressureForm {
+    /// The scene spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            PressureForm::Symmetric => "symmetric",
+            PressureForm::Difference => "difference",
+        }
+    }
+
+    /// Whether this is the difference form.
+    pub fn is_difference(self) -> bool {
+        self == PressureForm::Difference
+    }
+}
+
+/// The pressure force's discretisation (`model.pressure`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PressureSpec {
+    /// `symmetric` (Hoover's) or `difference`.
+    pub form: PressureForm,
+}
+
+/// Particle shifting (`model.shifting`): after each step every particle moves by
+/// `-D dt grad C` (`C` the particle concentration) and its velocity and temperature are
+/// re-read there (THEORY.md 8.13).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Shifting {
+    /// The shifting diffusivity `D > 0` (length^2/time).
+    pub diffusivity: f64,
+}
+
+impl Shifting {
+    /// `Ok` for a finite diffusivity `> 0`.
+    pub fn validate_diffusivity(diffusivity: f64) -> Result<()> {
+        if diffusivity.is_finite() && diffusivity > 0.0 {
+            Ok(())
+        } else {
+            Err(CoreError::invalid(
+                "model.shifting.diffusivity",
+                format!("a finite shifting diffusivity > 0, got {diffusivity}"),
+            ))
         }
     }
 }
@@ -182,6 +261,11 @@ impl ArtificialViscosity {
 pub struct Conduction {
     /// Heat conductivity `kappa >= 0`.
     pub kappa: f64,
+    /// The discretisation (default two-pass: the SPH temperature gradient, then the flux's
+    /// divergence; `one-pass`: Brookshaw's pair sum `2 kappa m_j (w'/r)(T_i - T_j)/(rho_i rho_j)`,
+    /// which damps every lattice mode of the temperature, the row mode `T = (-1)^row` too).
+    #[serde(default)]
+    pub operator: ViscousOperator,
 }
 
 impl Conduction {
@@ -361,6 +445,12 @@ pub struct ContinuumModel {
     /// Monaghan's artificial viscosity, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub artificial_viscosity: Option<ArtificialViscosity>,
+    /// The pressure force's form, if not Hoover's symmetric one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pressure: Option<PressureSpec>,
+    /// Particle shifting, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shifting: Option<Shifting>,
     /// The core potential add-on, if any (against pairing; acts between reals and images).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub core: Option<CoreSpec>,
@@ -382,6 +472,11 @@ pub struct ContinuumModel {
 pub const GRADIENT_WITH_WALLS: &str = "no density-gradient add-on together with image walls (an image's gradient needs neighbours beyond the images kept); use the core add-on, or reflecting walls without images";
 
 impl ContinuumModel {
+    /// Whether the model asks for the difference form of the pressure force (`model.pressure`).
+    pub fn pressure_difference(&self) -> bool {
+        self.pressure.is_some_and(|p| p.form.is_difference())
+    }
+
     /// The neighbour range the model needs: the kernel support or the core range.
     pub fn range(&self) -> f64 {
         self.h.max(self.core.map_or(0.0, |c| c.sigma))
@@ -453,6 +548,9 @@ impl ContinuumModel {
         }
         if let Some(d) = &self.damping {
             Damping::validate_time(d.time)?;
+        }
+        if let Some(s) = &self.shifting {
+            Shifting::validate_diffusivity(s.diffusivity)?;
         }
         if let Some(w) = &self.walls {
             w.validate(dimension)?;

@@ -36,10 +36,11 @@
 
 mod pair_terms;
 mod physics;
+mod shifting;
 mod walls;
 
-pub use physics::ContinuumPhysics;
-pub use walls::{ImageWalls, WallState};
+pub use physics::{ContinuumPhysics, PressureForce};
+pub use walls::{ImageWalls, WallState, image_temperature, image_temperature_slope};
 
 pub use isomorph_core::model::{ArtificialViscosity, InitialEnergy, Viscosity, ViscousOperator};
 pub use isomorph_core::pair_terms::Matrix;
@@ -58,6 +59,7 @@ use isomorph_core::state::ParticleState;
 use isomorph_core::{CoreError, Result, Vector};
 
 use pair_terms::{Terms, Work};
+use shifting::Shifter;
 use walls::Ghosts;
 
 /// The non-barotropic SPAM engine (module docs give the equations).
@@ -75,6 +77,7 @@ pub struct ContinuumEngine<const D: usize, E: ThermalEos, K: WeightFunction> {
     walls: Option<ImageWalls<D>>,
     ghosts: Option<Box<Ghosts<D>>>,
     addons: AddOns<D, K>,
+    shifter: Shifter<D>,
 }
 
 impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> {
@@ -119,6 +122,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
             walls: None,
             ghosts: None,
             addons: AddOns::none(),
+            shifter: Shifter::default(),
         })
     }
 
@@ -255,13 +259,19 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
             text.push_str(&format!(", viscosity eta = {}, eta_V = {} ({operator})", v.shear, v.bulk));
         }
         if let Some(k) = self.physics.conductivity {
-            text.push_str(&format!(", conduction kappa = {k}"));
+            text.push_str(&format!(", conduction kappa = {k} ({})", self.physics.conduction_operator.name()));
+        }
+        if self.physics.pressure == PressureForce::Difference {
+            text.push_str(", pressure force in the difference form");
         }
         if let Some(g) = self.physics.gravity {
             text.push_str(&format!(", gravity {:?}", g.as_slice()));
         }
         if let Some(t) = self.physics.damping_time {
             text.push_str(&format!(", damping time {t}"));
+        }
+        if let Some(d) = self.physics.shifting {
+            text.push_str(&format!(", particle shifting D = {d}"));
         }
         if let Some(av) = self.physics.artificial_viscosity {
             text.push_str(&format!(
@@ -302,6 +312,46 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
             InitialEnergy::AsGiven => {}
         }
         self.prepared = true;
+        self.shifter.last_time = Some(state.time);
+        Ok(())
+    }
+
+    /// Particle shifting after a step (THEORY.md 8.13): the gradients of concentration,
+    /// velocity and temperature at the state's positions (over reals and wall images, whose
+    /// velocities and temperatures follow the wall rules), then the shift `-D dt grad C` with
+    /// `dt` the time since the last shift, and the Taylor step of `v` and `T`.
+    fn shift(&mut self, state: &mut ParticleState<D>, diffusivity: f64) -> Result<()> {
+        let now = state.time;
+        let Some(last) = self.shifter.last_time.replace(now) else { return Ok(()) };
+        let dt = now - last;
+        if dt <= 0.0 {
+            return Ok(());
+        }
+        // RK4 applies the walls only after its step: the images must mirror particles inside.
+        self.neighbourhood.apply_walls(state)?;
+        let n = state.len();
+        let Self { eos, kernel, neighbourhood, walls, ghosts, shifter, .. } = self;
+        match (walls.as_ref(), ghosts.as_deref_mut()) {
+            (Some(walls), Some(ghosts)) => {
+                ghosts.build(state, walls, kernel)?;
+                ghosts.fill_images(eos, walls);
+                shifter.gradients(eos, kernel, &ghosts.list, &ghosts.state);
+                state.density[..n].copy_from_slice(&ghosts.state.density[..n]);
+            }
+            _ => {
+                neighbourhood.prepare(state)?;
+                density_sum(&neighbourhood.list, &state.positions, &state.masses, kernel, &mut state.density);
+                shifter.gradients(eos, kernel, &neighbourhood.list, state);
+            }
+        }
+        shifter.apply(eos, state, diffusivity, dt)?;
+        if let Some(offsets) = self.inert_heat.as_mut() {
+            // Inert heat keeps e - e(rho) per particle: the shifted temperature's.
+            let eos = &self.eos;
+            for ((offset, &e), &rho) in offsets.iter_mut().zip(&state.specific_energy).zip(&state.density) {
+                *offset = e - eos.mechanical_energy(rho).unwrap_or(0.0);
+            }
+        }
         Ok(())
     }
 }
@@ -320,7 +370,8 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
         let physics = self.physics;
         // Only the two-pass operator needs the velocity-gradient pass.
         let two_pass = physics.viscosity.filter(|v| v.operator == ViscousOperator::TwoPass);
-        let conductivity = physics.conductivity;
+        // Only the two-pass conduction needs the temperature-gradient pass.
+        let conductivity = physics.conductivity.filter(|_| physics.conduction_operator == ViscousOperator::TwoPass);
         let sound = physics.artificial_viscosity.is_some();
         let inert = self.heat_is_inert();
         let Self { eos, kernel, neighbourhood, work, walls, ghosts, addons, .. } = self;
@@ -328,7 +379,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
             (Some(walls), Some(ghosts)) => {
                 ghosts.build(state, walls, kernel)?;
                 ghosts.fill_images(eos, walls);
-                work.thermodynamics(eos, &ghosts.state, sound)?;
+                work.thermodynamics(eos, &ghosts.state, sound, physics.pressure)?;
                 let ext = &ghosts.state;
                 if let Some(visc) = two_pass {
                     work.velocity_gradient(kernel, &ghosts.list, ext);
@@ -337,8 +388,11 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                 }
                 if let Some(kappa) = conductivity {
                     work.temperature_gradient(kernel, &ghosts.list, ext);
-                    ghosts.mirror_temperature_gradients(&mut work.temperature_gradient, walls);
+                    ghosts.mirror_temperature_gradients(&mut work.temperature_gradient, &work.temperature, walls);
                     work.heat_flux_from_gradient(ext, kappa);
+                }
+                if physics.pressure == PressureForce::Difference {
+                    work.gradient_correction(kernel, &ghosts.list, ext, n);
                 }
                 work.terms.resize(ext.len(), Terms::zero());
                 work.run_pair_terms(kernel, &ghosts.list, ext, &physics, inert);
@@ -349,7 +403,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                 state.density[..n].copy_from_slice(&ext.density[..n]);
             }
             _ => {
-                work.thermodynamics(eos, state, sound)?;
+                work.thermodynamics(eos, state, sound, physics.pressure)?;
                 let list = &neighbourhood.list;
                 if let Some(visc) = two_pass {
                     work.velocity_gradient(kernel, list, state);
@@ -358,6 +412,9 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                 if let Some(kappa) = conductivity {
                     work.temperature_gradient(kernel, list, state);
                     work.heat_flux_from_gradient(state, kappa);
+                }
+                if physics.pressure == PressureForce::Difference {
+                    work.gradient_correction(kernel, list, state, n);
                 }
                 work.terms.resize(n, Terms::zero());
                 work.run_pair_terms(kernel, list, state, &physics, inert);
@@ -472,13 +529,24 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                     / (c + 1.2 * (av.alpha * c + 2.0 * av.beta * v_max)),
             });
         }
+        if let Some(d) = self.physics.shifting {
+            // The shift diffuses the concentration at up to D max|G|^2 (THEORY.md 8.13), as
+            // conduction diffuses temperature.
+            limits.push(TimeStepLimit { name: "shifting", formula: "0.1 h^2/D", value: 0.1 * h * h / d });
+        }
         if let Some(k) = self.physics.conductivity
             && k > 0.0
         {
+            // One-pass: the shortest waves decay fastest, at about 2.2 kappa/(rho c_v) per
+            // spacing^2 at h = 3 (2.8 in 3D), against 0.44-0.48 with two passes (THEORY.md 10.5).
+            let (coefficient, formula) = match self.physics.conduction_operator {
+                ViscousOperator::TwoPass => (0.1, "0.1 rho_min c_v h^2/kappa"),
+                ViscousOperator::OnePass => (0.035, "0.035 rho_min c_v h^2/kappa (one-pass)"),
+            };
             limits.push(TimeStepLimit {
                 name: "conductive",
-                formula: "0.1 rho_min c_v h^2/kappa",
-                value: 0.1 * rho_min * self.eos.heat_capacity() * h * h / k,
+                formula,
+                value: coefficient * rho_min * self.eos.heat_capacity() * h * h / k,
             });
         }
         limits
@@ -499,5 +567,13 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
 
     fn neighbourhood_mut(&mut self) -> Option<&mut Neighbourhood<D>> {
         Some(&mut self.neighbourhood)
+    }
+
+    /// Particle shifting if it is on, then the walls, wrapping and list upkeep.
+    fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {
+        if let Some(diffusivity) = self.physics.shifting {
+            self.shift(state, diffusivity)?;
+        }
+        self.neighbourhood.end_of_step(state)
     }
 }

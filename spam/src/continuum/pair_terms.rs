@@ -13,7 +13,7 @@ use isomorph_core::state::ParticleState;
 use isomorph_core::{Result, Vector};
 use std::ops::AddAssign;
 
-use super::physics::ContinuumPhysics;
+use super::physics::{ContinuumPhysics, PressureForce};
 
 /// What the main pair loop accumulates per particle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -43,6 +43,10 @@ impl<const D: usize> PairSum for Terms<D> {
 #[derive(Debug, Default)]
 pub(super) struct Work<const D: usize> {
     pub(super) pressure_over_rho2: Vec<f64>,
+    /// Filled only for the difference form of the pressure force: `P_i`, and the inverse of
+    /// the gradient-correction matrix `B_i = sum_j V_j (x_j - x_i) (x) grad_i w_ij`.
+    pub(super) pressure: Vec<f64>,
+    pub(super) gradient_correction: Vec<Matrix<D>>,
     pub(super) temperature: Vec<f64>,
     pub(super) volume: Vec<f64>,
     pub(super) velocity_gradient: Vec<Matrix<D>>,
@@ -61,6 +65,8 @@ struct PairCoefficients {
     one_pass: (f64, f64),
     /// `(alpha, beta, hs, epsilon hs^2)` of the artificial viscosity.
     artificial: (f64, f64, f64, f64),
+    /// `2 kappa` of the one-pass conduction.
+    one_pass_conduction: f64,
 }
 
 /// Which viscous term the pair loop carries (a `const` parameter of it).
@@ -68,12 +74,18 @@ const VISCOUS_OFF: u8 = 0;
 const VISCOUS_TWO_PASS: u8 = 1;
 const VISCOUS_ONE_PASS: u8 = 2;
 
+/// Which conduction term the pair loop carries (a `const` parameter of it).
+const HEAT_OFF: u8 = 0;
+const HEAT_TWO_PASS: u8 = 1;
+const HEAT_ONE_PASS: u8 = 2;
+
 impl<const D: usize> Work<D> {
     pub(super) fn thermodynamics<E: ThermalEos>(
         &mut self,
         eos: &E,
         state: &ParticleState<D>,
         sound: bool,
+        pressure: PressureForce,
     ) -> Result<()> {
         let n = state.len();
         self.pressure_over_rho2.resize(n, 0.0);
@@ -89,6 +101,12 @@ impl<const D: usize> Work<D> {
             self.pressure_over_rho2[i] = p;
             self.temperature[i] = eos.temperature(rho, e);
             self.volume[i] = state.masses[i] / rho;
+        }
+        if pressure == PressureForce::Difference {
+            self.pressure.resize(n, 0.0);
+            for ((p, &f), &rho) in self.pressure.iter_mut().zip(&self.pressure_over_rho2).zip(&state.density) {
+                *p = f * rho * rho;
+            }
         }
         if sound {
             self.sound_speed.resize(n, 0.0);
@@ -156,8 +174,41 @@ impl<const D: usize> Work<D> {
         }
     }
 
+    /// `B_i^-1` with `B_i = sum_j V_j (x_j - x_i) (x) grad_i w_ij` for the first `reals`
+    /// particles (the identity for the rest, wall images, whose rows are not used): the SPH
+    /// gradient times `B_i^-1` is exact for linear fields on any arrangement (Randles and
+    /// Libersky 1996; Bonet and Lok 1999). Where `B_i` is nearly singular (a particle with
+    /// neighbours on one line, or none) it is left uncorrected.
+    pub(super) fn gradient_correction<K: WeightFunction>(
+        &mut self,
+        kernel: &K,
+        list: &NeighbourList<D>,
+        state: &ParticleState<D>,
+        reals: usize,
+    ) {
+        let n = state.len();
+        self.gradient_correction.resize(n, Matrix::<D>::zeros());
+        let vol = &self.volume;
+        sum_pair_terms(
+            list,
+            &state.positions,
+            |_, j, d, r2| (*d * (-vol[j])) * (*d * kernel.derivative_over_r_r2(r2)).transpose(),
+            &mut self.gradient_correction,
+        );
+        for (i, b) in self.gradient_correction.iter_mut().enumerate() {
+            *b = if i < reals { well_conditioned_inverse(b).unwrap_or_else(Matrix::<D>::identity) } else { Matrix::<D>::identity() };
+        }
+    }
+
     /// The main pair loop, monomorphised per combination of terms.
-    fn pair_terms<const VISCOUS: u8, const HEAT: bool, const ARTIFICIAL: bool, const INERT: bool, K: WeightFunction>(
+    fn pair_terms<
+        const VISCOUS: u8,
+        const HEAT: u8,
+        const ARTIFICIAL: bool,
+        const INERT: bool,
+        const DIFFERENCE: bool,
+        K: WeightFunction,
+    >(
         &mut self,
         kernel: &K,
         list: &NeighbourList<D>,
@@ -166,9 +217,10 @@ impl<const D: usize> Work<D> {
     ) {
         let (m, v, rho) = (&state.masses, &state.velocities, &state.density);
         let (p, s, q) = (&self.pressure_over_rho2, &self.stress_over_rho2, &self.flux_over_rho2);
-        let c = &self.sound_speed;
+        let (c, pressure, correction) = (&self.sound_speed, &self.pressure, &self.gradient_correction);
         let (a2, b2) = coefficients.one_pass;
         let (alpha, beta, hs, eps_hs2) = coefficients.artificial;
+        let (temperature, kappa2) = (&self.temperature, coefficients.one_pass_conduction);
         sum_pair_terms(
             list,
             &state.positions,
@@ -177,13 +229,20 @@ impl<const D: usize> Work<D> {
                 let g = *d * w_over_r;
                 let mj = m[j];
                 let pp = p[i] + p[j];
-                let mut acceleration = g * (-(mj * pp));
+                let mut acceleration = if DIFFERENCE {
+                    // THEORY.md 8.12: zero for a uniform pressure on any arrangement.
+                    (correction[i] * g) * (-(mj * (pressure[j] - pressure[i]) / (rho[i] * rho[j])))
+                } else {
+                    g * (-(mj * pp))
+                };
                 if INERT {
                     // No energy equation: the density fixes e (the offsets are constant).
                     return Terms { acceleration, energy_rate: 0.0, virial: 0.5 * d.dot(&acceleration) };
                 }
                 let dv = v[i] - v[j];
-                let mut energy_rate = 0.5 * (mj * pp) * dv.dot(&g);
+                // The difference form's work is p_i d(rho_i)/dt (each particle's own pressure
+                // on its own summation density), Hoover's the pair's mean.
+                let mut energy_rate = if DIFFERENCE { (mj * p[i]) * dv.dot(&g) } else { 0.5 * (mj * pp) * dv.dot(&g) };
                 if VISCOUS == VISCOUS_TWO_PASS {
                     let sg = (s[i] + s[j]) * g;
                     acceleration += sg * mj;
@@ -206,14 +265,52 @@ impl<const D: usize> Work<D> {
                         energy_rate += 0.5 * mj * pi * dv.dot(&g);
                     }
                 }
-                if HEAT {
+                if HEAT == HEAT_TWO_PASS {
                     energy_rate -= mj * (q[i] + q[j]).dot(&g);
+                }
+                if HEAT == HEAT_ONE_PASS {
+                    // THEORY.md 8.8: 2 kappa m_j (w'/r)(T_i - T_j)/(rho_i rho_j), antisymmetric
+                    // in m_i de_i, so the heat a pair exchanges is conserved.
+                    energy_rate += kappa2 * mj * w_over_r * (temperature[i] - temperature[j]) / (rho[i] * rho[j]);
                 }
                 Terms { acceleration, energy_rate, virial: 0.5 * d.dot(&acceleration) }
             },
             &mut self.terms,
         );
     }
+}
+
+/// The inverse of `b` by Gauss-Jordan elimination with partial pivoting, or `None` if a pivot
+/// falls below `1e-3` of the mean diagonal (nearly singular: neighbours on one line, or none).
+fn well_conditioned_inverse<const D: usize>(b: &Matrix<D>) -> Option<Matrix<D>> {
+    let scale = b.trace() / D as f64;
+    if !(scale > 0.0 && scale.is_finite()) {
+        return None;
+    }
+    let (mut a, mut inverse) = (*b, Matrix::<D>::identity());
+    for col in 0..D {
+        let pivot = (col..D).max_by(|&r, &s| a[(r, col)].abs().total_cmp(&a[(s, col)].abs()))?;
+        if a[(pivot, col)].abs() < 1e-3 * scale {
+            return None;
+        }
+        a.swap_rows(col, pivot);
+        inverse.swap_rows(col, pivot);
+        let p = 1.0 / a[(col, col)];
+        for k in 0..D {
+            a[(col, k)] *= p;
+            inverse[(col, k)] *= p;
+        }
+        for row in 0..D {
+            if row != col {
+                let f = a[(row, col)];
+                for k in 0..D {
+                    a[(row, k)] -= f * a[(col, k)];
+                    inverse[(row, k)] -= f * inverse[(col, k)];
+                }
+            }
+        }
+    }
+    Some(inverse)
 }
 
 impl<const D: usize> Work<D> {
@@ -240,37 +337,48 @@ impl<const D: usize> Work<D> {
             let hs = ArtificialViscosity::smoothing_length(kernel.h());
             coefficients.artificial = (av.alpha, av.beta, hs, av.epsilon * hs * hs);
         }
-        let heat = physics.conductivity.is_some();
-        match viscous {
-            VISCOUS_TWO_PASS => {
-                self.pair_terms_heat::<VISCOUS_TWO_PASS, K>(kernel, list, state, heat, coefficients, physics, false)
+        let heat = match physics.conductivity {
+            None => HEAT_OFF,
+            Some(kappa) if physics.conduction_operator == ViscousOperator::OnePass => {
+                coefficients.one_pass_conduction = 2.0 * kappa;
+                HEAT_ONE_PASS
             }
-            VISCOUS_ONE_PASS => {
-                self.pair_terms_heat::<VISCOUS_ONE_PASS, K>(kernel, list, state, heat, coefficients, physics, false)
-            }
-            _ => self.pair_terms_heat::<VISCOUS_OFF, K>(kernel, list, state, heat, coefficients, physics, inert),
+            Some(_) => HEAT_TWO_PASS,
+        };
+        let args = (kernel, list, state, heat, coefficients, physics);
+        match (viscous, physics.pressure) {
+            (VISCOUS_TWO_PASS, PressureForce::Symmetric) => self.pair_terms_heat::<VISCOUS_TWO_PASS, false, K>(args, false),
+            (VISCOUS_TWO_PASS, PressureForce::Difference) => self.pair_terms_heat::<VISCOUS_TWO_PASS, true, K>(args, false),
+            (VISCOUS_ONE_PASS, PressureForce::Symmetric) => self.pair_terms_heat::<VISCOUS_ONE_PASS, false, K>(args, false),
+            (VISCOUS_ONE_PASS, PressureForce::Difference) => self.pair_terms_heat::<VISCOUS_ONE_PASS, true, K>(args, false),
+            (_, PressureForce::Symmetric) => self.pair_terms_heat::<VISCOUS_OFF, false, K>(args, inert),
+            (_, PressureForce::Difference) => self.pair_terms_heat::<VISCOUS_OFF, true, K>(args, inert),
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn pair_terms_heat<const VISCOUS: u8, K: WeightFunction>(
+    #[allow(clippy::type_complexity)]
+    fn pair_terms_heat<const VISCOUS: u8, const DIFFERENCE: bool, K: WeightFunction>(
         &mut self,
-        kernel: &K,
-        list: &NeighbourList<D>,
-        state: &ParticleState<D>,
-        heat: bool,
-        coefficients: PairCoefficients,
-        physics: &ContinuumPhysics<D>,
+        (kernel, list, state, heat, coefficients, physics): (
+            &K,
+            &NeighbourList<D>,
+            &ParticleState<D>,
+            u8,
+            PairCoefficients,
+            &ContinuumPhysics<D>,
+        ),
         inert: bool,
     ) {
-        match (heat, physics.artificial_viscosity.is_some()) {
-            (false, false) if inert => {
-                self.pair_terms::<VISCOUS, false, false, true, K>(kernel, list, state, coefficients)
-            }
-            (false, false) => self.pair_terms::<VISCOUS, false, false, false, K>(kernel, list, state, coefficients),
-            (true, false) => self.pair_terms::<VISCOUS, true, false, false, K>(kernel, list, state, coefficients),
-            (false, true) => self.pair_terms::<VISCOUS, false, true, false, K>(kernel, list, state, coefficients),
-            (true, true) => self.pair_terms::<VISCOUS, true, true, false, K>(kernel, list, state, coefficients),
+        let c = coefficients;
+        let artificial = physics.artificial_viscosity.is_some();
+        match (heat, artificial) {
+            (HEAT_OFF, false) if inert => self.pair_terms::<VISCOUS, HEAT_OFF, false, true, DIFFERENCE, K>(kernel, list, state, c),
+            (HEAT_OFF, false) => self.pair_terms::<VISCOUS, HEAT_OFF, false, false, DIFFERENCE, K>(kernel, list, state, c),
+            (HEAT_OFF, true) => self.pair_terms::<VISCOUS, HEAT_OFF, true, false, DIFFERENCE, K>(kernel, list, state, c),
+            (HEAT_TWO_PASS, false) => self.pair_terms::<VISCOUS, HEAT_TWO_PASS, false, false, DIFFERENCE, K>(kernel, list, state, c),
+            (HEAT_TWO_PASS, true) => self.pair_terms::<VISCOUS, HEAT_TWO_PASS, true, false, DIFFERENCE, K>(kernel, list, state, c),
+            (_, false) => self.pair_terms::<VISCOUS, HEAT_ONE_PASS, false, false, DIFFERENCE, K>(kernel, list, state, c),
+            (_, true) => self.pair_terms::<VISCOUS, HEAT_ONE_PASS, true, false, DIFFERENCE, K>(kernel, list, state, c),
         }
     }
 }

@@ -4,7 +4,8 @@
 //! An image of particle `i` at a wall at `x_w` sits at `2 x_w - x_i` along the wall's normal,
 //! with the source's mass, density and (at an adiabatic wall) specific energy; its velocity
 //! is `2 v_wall - v_i` at a no-slip wall and the mirrored `R v_i` at a free-slip wall; at a
-//! wall with a temperature its specific energy is that of `2 T_wall - T_i`. Gradients of the
+//! wall with a temperature its specific energy is that of `2 T_wall - T_i` (kept positive for
+//! a source hotter than `3 T_wall/2`: [`image_temperature`]). Gradients of the
 //! images are the mirrored gradients of their sources.
 
 use isomorph_core::eos::ThermalEos;
@@ -28,7 +29,7 @@ pub struct WallState<const D: usize> {
     /// reflected at the wall simply trades places with its image: an inviscid fluid on such
     /// a wall conserves energy to the integrator's order. `velocity` must then be zero.
     pub slip: bool,
-    /// The wall's temperature (images get `2 T_wall - T`), or `None` for an adiabatic wall
+    /// The wall's temperature (images get `2 T_wall - T`, [`image_temperature`]), or `None` for an adiabatic wall
     /// (images keep `T`).
     pub temperature: Option<f64>,
 }
@@ -148,8 +149,8 @@ impl<const D: usize> Ghosts<D> {
         Ok(())
     }
 
-    /// Gives each image the specific energy of temperature `2 T_wall - T` (adiabatic walls:
-    /// the source's).
+    /// Gives each image the specific energy of temperature [`image_temperature`] (adiabatic
+    /// walls: the source's).
     pub(super) fn fill_images<E: ThermalEos>(&mut self, eos: &E, walls: &ImageWalls<D>) {
         let n = self.state.len() - self.images.len();
         for (k, &(i, upper)) in self.images.iter().enumerate() {
@@ -157,7 +158,7 @@ impl<const D: usize> Ghosts<D> {
             if let Some(tw) = wall.temperature {
                 let rho = self.state.density[i];
                 let t = eos.temperature(rho, self.state.specific_energy[i]);
-                self.state.specific_energy[n + k] = eos.specific_energy_at(rho, 2.0 * tw - t);
+                self.state.specific_energy[n + k] = eos.specific_energy_at(rho, image_temperature(tw, t));
             }
         }
     }
@@ -184,15 +185,46 @@ impl<const D: usize> Ghosts<D> {
         }
     }
 
-    /// The image of `T(x)` is `2 T_w - T(R x)` (gradient `-R grad T`) at a wall with a
-    /// temperature, `T(R x)` (gradient `R grad T`) at an adiabatic one.
-    pub(super) fn mirror_temperature_gradients(&self, gradients: &mut [Vector<D>], walls: &ImageWalls<D>) {
+    /// The image of `T(x)` is `f(T(R x))` with `f` of [`image_temperature`] (gradient
+    /// `f'(T) R grad T`, `f' = -1` on its linear part) at a wall with a temperature, `T(R x)`
+    /// (gradient `R grad T`) at an adiabatic one. `temperatures` are the sources'.
+    pub(super) fn mirror_temperature_gradients(
+        &self,
+        gradients: &mut [Vector<D>],
+        temperatures: &[f64],
+        walls: &ImageWalls<D>,
+    ) {
         let n = self.state.len() - self.images.len();
         for (k, &(i, upper)) in self.images.iter().enumerate() {
             let Some(wall) = walls.side(upper) else { continue };
             let mut g = gradients[i];
             g[walls.axis] = -g[walls.axis];
-            gradients[n + k] = if wall.temperature.is_some() { -g } else { g };
+            gradients[n + k] = match wall.temperature {
+                Some(tw) => g * image_temperature_slope(tw, temperatures[i]),
+                None => g,
+            };
         }
+    }
+}
+
+/// The temperature of the image of a particle at `t` across a wall at `tw` (THEORY.md 9.4):
+/// `2 tw - t` (the pair's mean is `tw`: the linear continuation of the profile across the
+/// wall) while `t <= 3 tw/2`; for a hotter source, `tw^2/(4 (t - tw))`, which joins the line
+/// at `t = 3 tw/2` with the same value `tw/2` and slope `-1` and stays positive however hot the
+/// source (the line would give a negative temperature, i.e. a negative ideal-gas energy, for
+/// `t > 2 tw`).
+#[inline]
+pub fn image_temperature(tw: f64, t: f64) -> f64 {
+    if t <= 1.5 * tw { 2.0 * tw - t } else { tw * tw / (4.0 * (t - tw)) }
+}
+
+/// `d image_temperature/dt`: `-1` on the line, `-tw^2/(4 (t - tw)^2)` (between -1 and 0) beyond.
+#[inline]
+pub fn image_temperature_slope(tw: f64, t: f64) -> f64 {
+    if t <= 1.5 * tw {
+        -1.0
+    } else {
+        let u = t - tw;
+        -tw * tw / (4.0 * u * u)
     }
 }
