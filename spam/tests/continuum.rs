@@ -263,7 +263,7 @@ fn conserves_energy_in_one_and_three_dimensions() {
 fn image_walls_refuse_periodic_axes_and_bad_wall_values() {
     use isomorph_spam::continuum::{ImageWalls, WallState};
     let at_rest = WallState { velocity: Vector::<2>::zeros(), temperature: Some(1.0), slip: false };
-    let walls = ImageWalls { axis: 1, lower: Some(at_rest), upper: Some(at_rest) };
+    let walls = ImageWalls { axis: 1, lower: Some(at_rest), upper: Some(at_rest), positive_images: false };
     let build = |boundaries: [Boundary; 2], walls: ImageWalls<2>| {
         let bx = SimulationBox::<2>::new(Vector::<2>::zeros(), Vector::<2>::new(16.0, 16.0), boundaries).expect("box");
         engine(&bx, ideal_gas(), ContinuumPhysics::default(), InitialEnergy::SpecificEnergy(1.0), ListKind::Full)
@@ -295,7 +295,12 @@ fn a_fluid_at_rest_between_image_walls_stays_at_rest() {
     let eos = AnyThermalEos::Caloric(CaloricBarotrope { eos: AnyEos::Cubic(CubicFluid { rho0: 1.0 }), c_v: 1.0 });
     let adiabatic = WallState { velocity: Vector::<2>::zeros(), temperature: None, slip: false };
     let mut eng = engine(&bx, eos, viscous_conducting(), InitialEnergy::Temperature(1.0), ListKind::Full)
-        .with_image_walls(ImageWalls { axis: 1, lower: Some(adiabatic), upper: Some(adiabatic) })
+        .with_image_walls(ImageWalls {
+            axis: 1,
+            lower: Some(adiabatic),
+            upper: Some(adiabatic),
+            positive_images: false,
+        })
         .expect("walls");
     let mut rates = Rates::<2>::new(n, true);
     eng.compute_rates(&mut state, &mut rates).expect("rates");

@@ -37,7 +37,8 @@
 //! - `walls`: `{"axis": 1, "lower": {"velocity": [0, 0], "temperature": 1}, "upper": {...}}`,
 //!   image-particle walls at the ends of a walled axis (THEORY.md 9.2-9.4): particles within `h`
 //!   of a wall are mirrored across it with velocity `2 v_wall - v` and temperature
-//!   `2 T_wall - T` (a positive tail beyond `T = 3 T_wall/2`; no `temperature`: an adiabatic wall, images keep `T`). `"slip": true`
+//!   `2 T_wall - T` (no `temperature`: an adiabatic wall, images keep `T`; with
+//!   `"image_temperature": "positive"`, a positive tail beyond `T = 3 T_wall/2`). `"slip": true`
 //!   makes a free-slip wall (images get the mirrored velocity). An end left out has no
 //!   images (a floor alone: `"lower"` only, on a `reflecting-lower` axis).
 //! - `initial_temperature` or `initial_specific_energy` (at most one): how `e` starts; with
@@ -334,6 +335,30 @@ pub struct WallsSpec {
     /// The wall at the upper end (absent: no images there).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub upper: Option<WallSpec>,
+    /// How a wall with a temperature sets its images' temperature (default `linear`).
+    #[serde(default, skip_serializing_if = "ImageTemperature::is_linear")]
+    pub image_temperature: ImageTemperature,
+}
+
+/// The image temperature rule of walls with a temperature (`model.walls.image_temperature`,
+/// THEORY.md 9.4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ImageTemperature {
+    /// `2 T_w - T`: the linear continuation of the profile across the wall; negative (and the
+    /// run stops) for a source hotter than `2 T_w`.
+    #[default]
+    Linear,
+    /// `2 T_w - T` up to `T = 3 T_w/2`, then `T_w^2/(4 (T - T_w))`, which joins the line with
+    /// the same value and slope and stays positive however hot the source.
+    Positive,
+}
+
+impl ImageTemperature {
+    /// Whether this is the default rule (`2 T_w - T`).
+    pub fn is_linear(&self) -> bool {
+        *self == ImageTemperature::Linear
+    }
 }
 
 impl WallsSpec {

@@ -196,7 +196,11 @@ impl<const D: usize> Work<D> {
             &mut self.gradient_correction,
         );
         for (i, b) in self.gradient_correction.iter_mut().enumerate() {
-            *b = if i < reals { well_conditioned_inverse(b).unwrap_or_else(Matrix::<D>::identity) } else { Matrix::<D>::identity() };
+            *b = if i < reals {
+                well_conditioned_inverse(b).unwrap_or_else(Matrix::<D>::identity)
+            } else {
+                Matrix::<D>::identity()
+            };
         }
     }
 
@@ -347,10 +351,18 @@ impl<const D: usize> Work<D> {
         };
         let args = (kernel, list, state, heat, coefficients, physics);
         match (viscous, physics.pressure) {
-            (VISCOUS_TWO_PASS, PressureForce::Symmetric) => self.pair_terms_heat::<VISCOUS_TWO_PASS, false, K>(args, false),
-            (VISCOUS_TWO_PASS, PressureForce::Difference) => self.pair_terms_heat::<VISCOUS_TWO_PASS, true, K>(args, false),
-            (VISCOUS_ONE_PASS, PressureForce::Symmetric) => self.pair_terms_heat::<VISCOUS_ONE_PASS, false, K>(args, false),
-            (VISCOUS_ONE_PASS, PressureForce::Difference) => self.pair_terms_heat::<VISCOUS_ONE_PASS, true, K>(args, false),
+            (VISCOUS_TWO_PASS, PressureForce::Symmetric) => {
+                self.pair_terms_heat::<VISCOUS_TWO_PASS, false, K>(args, false)
+            }
+            (VISCOUS_TWO_PASS, PressureForce::Difference) => {
+                self.pair_terms_heat::<VISCOUS_TWO_PASS, true, K>(args, false)
+            }
+            (VISCOUS_ONE_PASS, PressureForce::Symmetric) => {
+                self.pair_terms_heat::<VISCOUS_ONE_PASS, false, K>(args, false)
+            }
+            (VISCOUS_ONE_PASS, PressureForce::Difference) => {
+                self.pair_terms_heat::<VISCOUS_ONE_PASS, true, K>(args, false)
+            }
             (_, PressureForce::Symmetric) => self.pair_terms_heat::<VISCOUS_OFF, false, K>(args, inert),
             (_, PressureForce::Difference) => self.pair_terms_heat::<VISCOUS_OFF, true, K>(args, inert),
         }
@@ -372,12 +384,24 @@ impl<const D: usize> Work<D> {
         let c = coefficients;
         let artificial = physics.artificial_viscosity.is_some();
         match (heat, artificial) {
-            (HEAT_OFF, false) if inert => self.pair_terms::<VISCOUS, HEAT_OFF, false, true, DIFFERENCE, K>(kernel, list, state, c),
-            (HEAT_OFF, false) => self.pair_terms::<VISCOUS, HEAT_OFF, false, false, DIFFERENCE, K>(kernel, list, state, c),
-            (HEAT_OFF, true) => self.pair_terms::<VISCOUS, HEAT_OFF, true, false, DIFFERENCE, K>(kernel, list, state, c),
-            (HEAT_TWO_PASS, false) => self.pair_terms::<VISCOUS, HEAT_TWO_PASS, false, false, DIFFERENCE, K>(kernel, list, state, c),
-            (HEAT_TWO_PASS, true) => self.pair_terms::<VISCOUS, HEAT_TWO_PASS, true, false, DIFFERENCE, K>(kernel, list, state, c),
-            (_, false) => self.pair_terms::<VISCOUS, HEAT_ONE_PASS, false, false, DIFFERENCE, K>(kernel, list, state, c),
+            (HEAT_OFF, false) if inert => {
+                self.pair_terms::<VISCOUS, HEAT_OFF, false, true, DIFFERENCE, K>(kernel, list, state, c)
+            }
+            (HEAT_OFF, false) => {
+                self.pair_terms::<VISCOUS, HEAT_OFF, false, false, DIFFERENCE, K>(kernel, list, state, c)
+            }
+            (HEAT_OFF, true) => {
+                self.pair_terms::<VISCOUS, HEAT_OFF, true, false, DIFFERENCE, K>(kernel, list, state, c)
+            }
+            (HEAT_TWO_PASS, false) => {
+                self.pair_terms::<VISCOUS, HEAT_TWO_PASS, false, false, DIFFERENCE, K>(kernel, list, state, c)
+            }
+            (HEAT_TWO_PASS, true) => {
+                self.pair_terms::<VISCOUS, HEAT_TWO_PASS, true, false, DIFFERENCE, K>(kernel, list, state, c)
+            }
+            (_, false) => {
+                self.pair_terms::<VISCOUS, HEAT_ONE_PASS, false, false, DIFFERENCE, K>(kernel, list, state, c)
+            }
             (_, true) => self.pair_terms::<VISCOUS, HEAT_ONE_PASS, true, false, DIFFERENCE, K>(kernel, list, state, c),
         }
     }

@@ -4,8 +4,8 @@
 //! An image of particle `i` at a wall at `x_w` sits at `2 x_w - x_i` along the wall's normal,
 //! with the source's mass, density and (at an adiabatic wall) specific energy; its velocity
 //! is `2 v_wall - v_i` at a no-slip wall and the mirrored `R v_i` at a free-slip wall; at a
-//! wall with a temperature its specific energy is that of `2 T_wall - T_i` (kept positive for
-//! a source hotter than `3 T_wall/2`: [`image_temperature`]). Gradients of the
+//! wall with a temperature its specific energy is that of `2 T_wall - T_i` (or, opted in, the
+//! positive rule of [`image_temperature`] for a source hotter than `3 T_wall/2`). Gradients of the
 //! images are the mirrored gradients of their sources.
 
 use isomorph_core::eos::ThermalEos;
@@ -29,8 +29,8 @@ pub struct WallState<const D: usize> {
     /// reflected at the wall simply trades places with its image: an inviscid fluid on such
     /// a wall conserves energy to the integrator's order. `velocity` must then be zero.
     pub slip: bool,
-    /// The wall's temperature (images get `2 T_wall - T`, [`image_temperature`]), or `None` for an adiabatic wall
-    /// (images keep `T`).
+    /// The wall's temperature (images get `2 T_wall - T`, or [`image_temperature`] opted in),
+    /// or `None` for an adiabatic wall (images keep `T`).
     pub temperature: Option<f64>,
 }
 
@@ -46,6 +46,9 @@ pub struct ImageWalls<const D: usize> {
     pub lower: Option<WallState<D>>,
     /// The wall at the upper end, if it has images.
     pub upper: Option<WallState<D>>,
+    /// Images of a wall with a temperature get the positive rule of [`image_temperature`]
+    /// instead of `2 T_wall - T` (`model.walls.image_temperature: "positive"`; off by default).
+    pub positive_images: bool,
 }
 
 impl<const D: usize> ImageWalls<D> {
@@ -65,7 +68,12 @@ impl<const D: usize> ImageWalls<D> {
             temperature: w.temperature,
             slip: w.slip,
         };
-        Ok(Self { axis: spec.axis, lower: spec.lower.as_ref().map(wall), upper: spec.upper.as_ref().map(wall) })
+        Ok(Self {
+            axis: spec.axis,
+            lower: spec.lower.as_ref().map(wall),
+            upper: spec.upper.as_ref().map(wall),
+            positive_images: !spec.image_temperature.is_linear(),
+        })
     }
 }
 
@@ -158,7 +166,8 @@ impl<const D: usize> Ghosts<D> {
             if let Some(tw) = wall.temperature {
                 let rho = self.state.density[i];
                 let t = eos.temperature(rho, self.state.specific_energy[i]);
-                self.state.specific_energy[n + k] = eos.specific_energy_at(rho, image_temperature(tw, t));
+                let image = if walls.positive_images { image_temperature(tw, t) } else { 2.0 * tw - t };
+                self.state.specific_energy[n + k] = eos.specific_energy_at(rho, image);
             }
         }
     }
@@ -200,14 +209,16 @@ impl<const D: usize> Ghosts<D> {
             let mut g = gradients[i];
             g[walls.axis] = -g[walls.axis];
             gradients[n + k] = match wall.temperature {
-                Some(tw) => g * image_temperature_slope(tw, temperatures[i]),
+                Some(tw) if walls.positive_images => g * image_temperature_slope(tw, temperatures[i]),
+                Some(_) => -g,
                 None => g,
             };
         }
     }
 }
 
-/// The temperature of the image of a particle at `t` across a wall at `tw` (THEORY.md 9.4):
+/// The positive image rule (`model.walls.image_temperature: "positive"`; THEORY.md 9.4): the
+/// temperature of the image of a particle at `t` across a wall at `tw` is
 /// `2 tw - t` (the pair's mean is `tw`: the linear continuation of the profile across the
 /// wall) while `t <= 3 tw/2`; for a hotter source, `tw^2/(4 (t - tw))`, which joins the line
 /// at `t = 3 tw/2` with the same value `tw/2` and slope `-1` and stays positive however hot the
