@@ -130,6 +130,12 @@ def initial_state(rows: int, kind: str, case, params, perturbation: str, amplitu
         row = np.repeat(np.arange(n_rows), len(x) // n_rows)
         vx = (-1.0) ** row * amplitude
         return x, y, vx, vy, t
+    elif perturbation.startswith("tbump"):
+        # A temperature wave T' = amplitude sin(n pi y/L) on the conduction profile, at rest
+        # (tbump2: n = 2, no net heat): it decays by conduction toward the linear profile (the
+        # conduction-state check).
+        n = int(perturbation[5:] or 1)
+        return x, y, vx, vy, t + amplitude * np.sin(n * math.pi * y / L)
     elif perturbation == "random":
         rng = np.random.default_rng(seed)
         vx = rng.normal(size=x.shape)
@@ -137,7 +143,7 @@ def initial_state(rows: int, kind: str, case, params, perturbation: str, amplitu
         vx -= vx.mean()
         vy -= vy.mean()
     elif perturbation != "none":
-        raise SystemExit(f"--perturbation: mode, sin1, sin2, random or none, got {perturbation!r}")
+        raise SystemExit(f"--perturbation: mode, sin1, sin2, tbump, rowmode, dedalus:FILE, random or none, got {perturbation!r}")
     if perturbation != "none" and amplitude > 0:
         scale = amplitude / np.abs(vy).max()
         vx, vy = vx * scale, vy * scale
@@ -176,7 +182,8 @@ def write_xyz(path: str, params, x, y, vx, vy, t) -> None:
 
 def scene(name: str, params, operator: str, dt: float, steps: int, every: int, thermo_every: int, integrator: str,
           settle_steps: int = 0, damping: float = 10.0, h: float = 3.0, core: tuple | None = None,
-          pressure: str = "symmetric", conduction: str = "two-pass", shifting: float | None = None):
+          pressure: str = "symmetric", conduction: str = "two-pass", shifting: float | None = None,
+          image_temperature: str = "linear"):
     """The scene; with settle_steps > 0, two stages: a drag of time `damping` (the lattice
     rearranges under pressure and gravity into a disordered conduction state), then free."""
     stages = {}
@@ -214,7 +221,7 @@ def scene(name: str, params, operator: str, dt: float, steps: int, every: int, t
                 "axis": 1,
                 "lower": {"velocity": [0.0, 0.0], "temperature": params["T_bottom"]},
                 "upper": {"velocity": [0.0, 0.0], "temperature": params["T_top"]},
-            },
+            } | ({} if image_temperature == "linear" else {"image_temperature": image_temperature}),
         } | model_extra,
         "integrator": integrator,
         "dt": dt,
@@ -256,6 +263,8 @@ def main() -> None:
                    help="the pressure force: Hoover's symmetric form or the difference form (no lattice stiffness)")
     p.add_argument("--conduction", default="two-pass", choices=["two-pass", "one-pass"])
     p.add_argument("--shifting", type=float, default=None, help="particle shifting diffusivity")
+    p.add_argument("--image-temperature", default="linear", choices=["linear", "positive"],
+                   help="the walls' image temperature rule: 2 T_w - T, or positive beyond T = 3 T_w/2")
     p.add_argument("--from-state", default=None, help="positions and specific energies from this extxyz file")
     a = p.parse_args()
     _, _, ay = lattice_shape(a.rows, a.lattice)
@@ -268,12 +277,13 @@ def main() -> None:
     name = os.path.basename(os.path.normpath(a.out))
     with open(os.path.join(a.out, "scene.json"), "w") as f:
         json.dump(scene(name, params, a.operator, a.dt, a.steps, a.every, a.thermo_every, a.integrator, a.settle_steps, a.damping, a.h,
-                   tuple(a.core) if a.core else None, a.pressure, a.conduction, a.shifting), f, indent=2)
+                   tuple(a.core) if a.core else None, a.pressure, a.conduction, a.shifting, a.image_temperature),
+                  f, indent=2)
         f.write("\n")
     params.update({"perturbation": a.perturbation, "amplitude": a.amplitude, "operator": a.operator, "dt": a.dt,
                    "from_state": a.from_state, "settle_steps": a.settle_steps, "damping": a.damping,
                    "h": a.h, "core": a.core, "pressure": a.pressure, "conduction": a.conduction,
-                   "shifting": a.shifting})
+                   "shifting": a.shifting, "image_temperature": a.image_temperature})
     with open(os.path.join(a.out, "params.json"), "w") as f:
         json.dump(params, f, indent=2)
         f.write("\n")

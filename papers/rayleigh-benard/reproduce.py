@@ -1,0 +1,403 @@
+"""Rayleigh-Benard (issue 12): redraw every figure from kept data, or run the quick check.
+
+    python reproduce.py                       # figures from data/ and reference/ (no SPAM runs)
+    python reproduce.py --quick --out-dir D   # the conduction-state check: one SPAM run (~15 s)
+    python reproduce.py --extract             # data/*.json from the long runs in runs/ (long_runs.sh)
+
+The quick check (test_rayleigh_benard.py runs it in the test command): N = 1269 (27 rows), h = 2.5,
+0.8 Ra_c, started from the linear profile plus a temperature wave 0.05 sin(2 pi y/L) at rest. It
+measures the wave's decay rate against the conduction theory kappa (2 pi/L)^2/(rho c_p) (isobaric:
+D_T with c_p), then, on the relaxed layer: the temperature against the linear profile, the density
+profile (uniform for this case: P = rho T falls at rho g), dP/dy against -rho g, the Nusselt number
+from the volume-averaged energy flux, and at each wall (heat in at the bottom = heat out at the top).
+
+The binary is $ISOMORPH_BIN, else ../../target/release/isomorph.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+import analyse  # noqa: E402
+import linear_stability as ls  # noqa: E402
+
+DATA = HERE / "data"
+C_P, C_V = 2.0, 1.0
+
+
+def binary() -> str:
+    return os.environ.get("ISOMORPH_BIN") or str(HERE.parent.parent / "target" / "release" / "isomorph")
+
+
+def write_scene(out: Path, args: list[str]) -> dict:
+    res = subprocess.run([sys.executable, str(HERE / "rb_scene.py"), str(out), *args], capture_output=True,
+                         text=True, check=True)
+    return json.loads(res.stdout)
+
+
+def run_scene(run: Path) -> float:
+    start = time.perf_counter()
+    res = subprocess.run([binary(), "--threads", "1", "run", "scene.json", "--out", "out"], cwd=run,
+                         capture_output=True, text=True)
+    if res.returncode != 0:
+        raise SystemExit(f"isomorph run in {run} failed:\n{res.stdout}\n{res.stderr}")
+    return time.perf_counter() - start
+
+
+def wave_amplitude(cols, params, n: int) -> float:
+    """Projection of T - T_linear on sin(n pi y/L)."""
+    L = params["L"]
+    y = cols["pos"][:, 1]
+    linear = params["T_bottom"] - (params["T_bottom"] - params["T_top"]) * y / L
+    phi = np.sin(n * math.pi * y / L)
+    return float((cols["specific_energy"] - linear) @ phi / (phi @ phi))
+
+
+def conduction_measures(run: Path, bins: int = 9) -> dict:
+    """Profiles and Nusselt numbers of the last frame, the wave's decay rate over all frames."""
+    params, fr = analyse.load(str(run))
+    L, dT = params["L"], params["T_bottom"] - params["T_top"]
+    t = np.array([m["time"] for m, _ in fr])
+    amp = np.array([wave_amplitude(c, params, 2) for _, c in fr])
+    # The start is at constant density, so the first sound crossing (L/c ~ 18) expands the wave
+    # adiabatically to about half its amplitude (T'/gamma); after it, the wave decays by
+    # conduction toward the profile's residual error (the last frames' value), which is
+    # subtracted. Fit from t = 2 L/c while the wave is > 1e-3 above that residual.
+    residual = float(amp[-3:].mean())
+    sound = L / math.sqrt(2.0 * params["T_bottom"])
+    use = (t >= 2 * sound) & (amp - residual > 1e-3)
+    rate = -float(np.polyfit(t[use], np.log(amp[use] - residual), 1)[0])
+    k2 = (2 * math.pi / L) ** 2
+    _, c = fr[-1]
+    y, T, rho = c["pos"][:, 1], c["specific_energy"], c["density"]
+    P = rho * T  # gamma = 2: P = rho e = rho T
+    b = np.minimum((y / L * bins).astype(int), bins - 1)
+    yc = np.array([y[b == k].mean() for k in range(bins)])
+    rho_b = np.array([rho[b == k].mean() for k in range(bins)])
+    P_b = np.array([P[b == k].mean() for k in range(bins)])
+    # The interior bins (the first row next to each wall sees a slightly denser image layer).
+    inner = slice(1, bins - 1)
+    dpdy = float(np.polyfit(yc[inner], P_b[inner], 1)[0])
+    linear = params["T_bottom"] - dT * y / L
+    nu = analyse.nusselt_of_frame(c, params)
+    v = c["vel"][:, :2]
+    return {
+        "params": {k: params[k] for k in ("L", "width", "n_particles", "T_bottom", "T_top", "g", "eta", "kappa", "Ra",
+                                          "Ra_over_Ra_c", "Pr", "epsilon", "G", "h", "dt")},
+        "t_end": float(t[-1]),
+        "wave": {"t": t.tolist(), "amplitude": amp.tolist(), "decay_rate": rate, "residual": residual,
+                 "fit_from": float(t[use][0]), "fit_to": float(t[use][-1]),
+                 "theory_cp": params["kappa"] * k2 / (1.0 * C_P), "theory_cv": params["kappa"] * k2 / (1.0 * C_V)},
+        "temperature_max_deviation_over_dT": float(np.abs(T - linear).max() / dT),
+        "temperature_rms_deviation_over_dT": float(np.sqrt(((T - linear) ** 2).mean()) / dT),
+        "density_profile": {"y": yc.tolist(), "rho": rho_b.tolist()},
+        "density_interior_spread": float((rho_b[inner].max() - rho_b[inner].min()) / rho_b[inner].mean()),
+        "dPdy": dpdy,
+        "minus_rho_g": float(-rho_b[inner].mean() * params["g"]),
+        "nusselt": nu,
+        "v_rms": float(np.sqrt((v**2).sum(1).mean())),
+    }
+
+
+def quick(out_dir: Path) -> dict:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    run = out_dir / "conduction27"
+    t0 = time.perf_counter()
+    write_scene(run, ["--rows", "27", "--ra-factor", "0.8", "--operator", "one-pass", "--h", "2.5", "--dt", "0.35",
+                      "--perturbation", "tbump2", "--amplitude", "0.05", "--steps", "2000", "--every", "100"])
+    seconds_run = run_scene(run)
+    result = {"quick": True, "case": "conduction", **conduction_measures(run),
+              "seconds": {"run": seconds_run, "total": time.perf_counter() - t0}}
+    (out_dir / "results_quick.json").write_text(json.dumps(result, indent=1) + "\n")
+    figure_conduction(result, out_dir / "conduction_quick.png")
+    return result
+
+
+def figure_conduction(r: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    w = r["wave"]
+    ax[0].semilogy(w["t"], np.abs(w["amplitude"]), "o", label="SPAM, N = %d" % r["params"]["n_particles"])
+    t = np.array(w["t"])
+    a0 = abs(w["amplitude"][0])
+    ax[0].semilogy(t, a0 * np.exp(-w["theory_cp"] * t), "-", label=r"$\kappa k^2/(\rho c_p)$ (isobaric)")
+    ax[0].semilogy(t, a0 * np.exp(-w["theory_cv"] * t), "--", label=r"$\kappa k^2/(\rho c_v)$")
+    ax[0].set_xlabel("t")
+    ax[0].set_ylabel(r"|T' on sin(2$\pi$y/L)|")
+    ax[0].set_title("decay of a temperature wave: rate %.4g (c_p theory %.4g)" % (w["decay_rate"], w["theory_cp"]),
+                    fontsize=9)
+    ax[0].legend(fontsize=8)
+    d = r["density_profile"]
+    nu = r["nusselt"]
+    ax[1].plot(d["rho"], d["y"], "o-")
+    ax[1].set_xlabel("density (bin mean)")
+    ax[1].set_ylabel("y")
+    ax[1].set_title("conduction state at t = %.0f: Nu = %.4f (flux), %.4f bottom, %.4f top\n"
+                    "T within %.2g Delta T of linear; dP/dy = %.4g vs -rho g = %.4g"
+                    % (r["t_end"], nu["enthalpy"], nu["wall_bottom"], nu["wall_top"],
+                       r["temperature_max_deviation_over_dT"], r["dPdy"], r["minus_rho_g"]), fontsize=8)
+    ax[1].set_xlim(0.98, 1.02)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------- kept data from the long runs
+
+# The SPAM runs whose roll amplitude is kept: (run directory under runs/, label).
+GROWTH_RUNS = [
+    ("onset54-one-pass-0.8", "eps = 0.5, h = 2.5, N = 5076"),
+    ("onset54-one-pass-1.2", "eps = 0.5, h = 2.5, N = 5076"),
+    ("onset54-one-pass-1.6", "eps = 0.5, h = 2.5, N = 5076"),
+    ("lattice54-4-big", "eps = 0.5, h = 2.5, N = 5076, amplitude 1e-2"),
+    ("from-dedalus54-10", "eps = 0.5, h = 2.5, N = 5076, from Dedalus's roll"),
+    ("s2/strong27-2", "eps = 1.5, h = 4, N = 1269"),
+    ("s2/strong27-4", "eps = 1.5, h = 4, N = 1269"),
+    ("s2/strong27-8", "eps = 1.5, h = 4, N = 1269"),
+    ("s2/strong27-16", "eps = 1.5, h = 4, N = 1269"),
+    ("s3/mid27-2", "eps = 1, h = 4, N = 1269"),
+    ("s3/mid27-4", "eps = 1, h = 4, N = 1269"),
+    ("s3/mid27-8", "eps = 1, h = 4, N = 1269"),
+]
+
+# The shear modulus of the SPAM arrangement under pressure, G_s/P, from the Kelvin-Voigt fit
+# of a ringing shear wave (ideal gas at P = 1, triangular lattice 16 x 48, eta = 0.4; NOTES.md
+# 4.2, spam/tests/pressure_forms.rs measures the h = 2.5 value again).
+SHEAR_MODULUS = {"2.5": 0.083, "3": 0.014, "4": 0.013, "5": 0.0071}
+
+
+def series(run: Path) -> dict:
+    params, fr = analyse.load(str(run))
+    t = [m["time"] for m, _ in fr]
+    amp = [analyse.roll_amplitude(c, params) for _, c in fr]
+    ke = [float(0.5 * (c["masses"] * (c["vel"][:, :2] ** 2).sum(1)).sum()) for _, c in fr]
+    nus = [analyse.nusselt_of_frame(c, params) for _, c in fr]
+    return {"params": params, "t": t, "roll_amplitude": amp, "kinetic_energy": ke,
+            "nu_enthalpy": [n["enthalpy"] for n in nus], "nu_bottom": [n["wall_bottom"] for n in nus],
+            "nu_top": [n["wall_top"] for n in nus]}
+
+
+def failed_runs(folder: Path) -> list[dict]:
+    """The difference-form runs: where each stopped (the engine's message in time.log)."""
+    import re
+
+    out = []
+    for run in sorted(folder.glob("d*")):
+        log = (run / "time.log").read_text()
+        m = re.search(r"unstable at step (\d+) \(t = ([0-9.]+)\)", log)
+        params = json.loads((run / "params.json").read_text())
+        out.append({"run": run.name, "Ra_over_Ra_c": params["Ra_over_Ra_c"], "shifting": params["shifting"],
+                    "pressure": params["pressure"], "steps_asked": None,
+                    "stopped_at_step": int(m.group(1)) if m else None, "stopped_at_t": float(m.group(2)) if m else None})
+    return out
+
+
+def extract() -> None:
+    DATA.mkdir(exist_ok=True)
+    runs = HERE / "runs"
+    kept = {}
+    for name, label in GROWTH_RUNS:
+        if (runs / name / "out" / "trajectory.xyz").exists():
+            kept[name] = series(runs / name) | {"label": label}
+    (DATA / "spam_runs.json").write_text(json.dumps(kept) + "\n")
+    (DATA / "difference_form.json").write_text(json.dumps(failed_runs(runs / "s1"), indent=1) + "\n")
+    print("wrote", ", ".join(kept))
+
+
+# ---------------------------------------------------------------- theory
+
+def case_for(epsilon: float, stiffness: float = 0.0) -> tuple:
+    base = ls.CompressibleCase(epsilon=epsilon, gravity=epsilon, mu=1.0, kc=1.0).at_rayleigh(1e4)
+    base = ls.CompressibleCase(epsilon=epsilon, gravity=epsilon, mu=base.mu, kc=base.mu * base.c_p)
+    return base, ls.compressible_critical_rayleigh_at(base, math.pi, 32)
+
+
+def theory_curves(factors) -> dict:
+    """Growth rates at k L = pi (units sqrt(T_m)/L) against Ra/Ra_c: the fluid and the
+    Kelvin-Voigt layer with the measured G_s/P, for the two cases of the runs."""
+    from dataclasses import replace
+
+    out = {}
+    for epsilon, stiffness in [(0.5, 0.0), (0.5, SHEAR_MODULUS["2.5"]), (0.5, SHEAR_MODULUS["5"]), (1.0, 0.0),
+                               (1.0, SHEAR_MODULUS["4"]), (1.5, 0.0), (1.5, SHEAR_MODULUS["4"])]:
+        base, ra_c = case_for(epsilon)
+        rates = [ls.compressible_growth_rate(replace(base.at_rayleigh(f * ra_c), lattice_stiffness=stiffness),
+                                             math.pi, 32) for f in factors]
+        out[f"{epsilon}/{stiffness}"] = {"epsilon": epsilon, "G_s_over_P": stiffness, "Ra_c": ra_c,
+                                         "factor": list(factors), "re": [r.real for r in rates],
+                                         "im": [abs(r.imag) for r in rates]}
+    return out
+
+
+def zero_crossing(x, y) -> float | None:
+    for i in range(len(x) - 1):
+        if y[i] <= 0.0 < y[i + 1]:
+            lx0, lx1 = math.log(x[i]), math.log(x[i + 1])
+            return math.exp(lx0 + (lx1 - lx0) * (-y[i]) / (y[i + 1] - y[i]))
+    return None
+
+
+def phase_rates(t, a) -> dict:
+    """The rate of the growth phase (from the amplitude's minimum before its largest value to that
+    largest value, when that is > 10x the start) and of the last half of the run."""
+    t, a = np.array(t), np.array(a)
+    i_max = int(np.argmax(a))
+    i_min = int(np.argmin(a[: i_max + 1]))
+    out: dict = {"growth": None, "growth_window": None}
+    # Growth to > 10x the starting amplitude: a roll that grew, not the swing of an elastic
+    # (Kelvin-Voigt) oscillation of the starting mode, which passes near zero and back.
+    if a[i_max] > 10 * a[0] and i_max - i_min >= 2:
+        out["growth"] = fitted_rate(t, a, t[i_min], t[i_max])
+        out["growth_window"] = [float(t[i_min]), float(t[i_max])]
+        out["peak_amplitude"] = float(a[i_max])
+    out["late"] = fitted_rate(t, a, t[len(t) // 2], t[-1])
+    out["late_window"] = [float(t[len(t) // 2]), float(t[-1])]
+    return out
+
+
+def fitted_rate(t, a, t_from: float, t_to: float) -> float | None:
+    t, a = np.array(t), np.array(a)
+    use = (t >= t_from) & (t <= t_to) & (a > 0)
+    if use.sum() < 3:
+        return None
+    return float(np.polyfit(t[use], np.log(a[use]), 1)[0])
+
+
+# ---------------------------------------------------------------- figures
+
+def figures(out: Path) -> dict:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    results: dict = {}
+    spam = json.loads((DATA / "spam_runs.json").read_text()) if (DATA / "spam_runs.json").exists() else {}
+    factors = [0.8, 1.0, 1.2, 1.6, 2, 3, 4, 6, 8, 12, 16, 32, 100]
+    theory = theory_curves(factors)
+    results["theory"] = {k: {"Ra_c": v["Ra_c"], "onset_factor": zero_crossing(v["factor"], v["re"])}
+                         for k, v in theory.items()}
+
+    # Figure 1: growth rate against Ra: fluid, Kelvin-Voigt, SPAM.
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4.5))
+    styles = {"0.5/0.0": ("C0", "-", "fluid, eps = 0.5"), "0.5/0.083": ("C0", "--", "Kelvin-Voigt G_s/P = 0.083 (h = 2.5)"),
+              "0.5/0.0071": ("C0", ":", "Kelvin-Voigt G_s/P = 0.0071 (h = 5)"), "1.5/0.0": ("C3", "-", "fluid, eps = 1.5"),
+              "1.0/0.0": ("C2", "-", "fluid, eps = 1"), "1.0/0.013": ("C2", "--", "Kelvin-Voigt G_s/P = 0.013 (h = 4)"),
+              "1.5/0.0": ("C3", "-", "fluid, eps = 1.5"),
+              "1.5/0.013": ("C3", "--", "Kelvin-Voigt G_s/P = 0.013 (h = 4)")}
+    colour = {0.5: "C0", 1.0: "C2", 1.5: "C3"}
+    for key, v in theory.items():
+        c, ls_, label = styles[key]
+        ax[0].semilogx(v["factor"], np.array(v["re"]) * 1.0, color=c, linestyle=ls_, label=label)
+    spam_rates = {}
+    for name, s in spam.items():
+        p = s["params"]
+        rates = phase_rates(s["t"], s["roll_amplitude"])
+        spam_rates[name] = {"Ra_over_Ra_c": p["Ra_over_Ra_c"], "epsilon": p["epsilon"], "h": p["h"],
+                            "n": p["n_particles"], "L": p["L"]} | rates
+        c = colour[p["epsilon"]]
+        if rates.get("growth") is not None:
+            ax[0].semilogx([p["Ra_over_Ra_c"]], [rates["growth"] * p["L"]], "o", color=c)
+        if rates.get("late") is not None:
+            ax[0].semilogx([p["Ra_over_Ra_c"]], [rates["late"] * p["L"]], "v", color=c, mfc="none")
+    results["spam_growth"] = spam_rates
+    ax[0].axhline(0, color="k", lw=0.5)
+    ax[0].set_xlabel("Ra / Ra_c (fluid onset of each case at k L = pi)")
+    ax[0].set_ylabel(r"growth rate of the k L = $\pi$ roll  [$\sqrt{T_m}/L$]")
+    ax[0].set_title("fluid theory (lines), Kelvin-Voigt with the measured G_s (dashed),\n"
+                    "SPAM: growth phase (filled), late-time decay (open)", fontsize=9)
+    ax[0].legend(fontsize=7)
+    for name, s in spam.items():
+        p = s["params"]
+        ax[1].semilogy(np.array(s["t"]) / p["L"], np.maximum(s["roll_amplitude"], 1e-12),
+                       label=f"{p['Ra_over_Ra_c']:.3g} Ra_c, {s['label']}")
+    ax[1].set_xlabel(r"t $\sqrt{T_m}/L$")
+    ax[1].set_ylabel("roll amplitude (v_y on the k L = pi mode)")
+    ax[1].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(out / "onset.png", dpi=110)
+    plt.close(fig)
+
+    # Figure 2: Nu against Ra: Dedalus and SPAM (late-time means).
+    ded = {}
+    for folder, eps in (("dedalus", 0.5), ("dedalus-eps1", 1.0)):
+        for d in sorted((HERE / "reference" / folder).glob("ra*")):
+            if (d / "summary.json").exists() and "128" not in d.name:
+                sm = json.loads((d / "summary.json").read_text())
+                ded[f"{eps}/{d.name}"] = {"epsilon": eps, "Ra_over_Ra_c": sm["Ra_over_Ra_c"],
+                                          "nu": sm["Nu_bottom"], "summary": {k: sm[k] for k in ("Ra", "Nu_bottom", "Nu_top", "Nu_enthalpy", "seconds", "nx", "nz")}}
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for eps, c in ((0.5, "C0"), (1.0, "C2")):
+        pts = sorted((v["Ra_over_Ra_c"], v["nu"]) for v in ded.values() if v["epsilon"] == eps and v["nu"])
+        if pts:
+            ax.plot(*zip(*pts), "-", color=c, marker="x", label=f"Dedalus 64 x 32, eps = {eps}")
+    spam_nu = {}
+    for name, s in spam.items():
+        p = s["params"]
+        half = len(s["t"]) // 2
+        nu = float(np.mean(s["nu_enthalpy"][half:]))
+        spam_nu[name] = {"Ra_over_Ra_c": p["Ra_over_Ra_c"], "epsilon": p["epsilon"], "nu_enthalpy": nu,
+                         "nu_bottom": float(np.mean(s["nu_bottom"][half:])), "nu_top": float(np.mean(s["nu_top"][half:]))}
+        ax.plot([p["Ra_over_Ra_c"]], [nu], "o", color=colour[p["epsilon"]], mfc="none")
+    for eps, c in colour.items():
+        ax.plot([], [], "o", color=c, mfc="none", label=f"SPAM, eps = {eps} (late-time flux Nu)")
+    results["dedalus_nu"] = {k: {"Ra_over_Ra_c": v["Ra_over_Ra_c"], "nu": v["nu"]} for k, v in ded.items()}
+    results["spam_nu"] = spam_nu
+    ax.set_xscale("log")
+    ax.set_xlabel("Ra / Ra_c")
+    ax.set_ylabel("Nu")
+    ax.set_title("heat transport: Dedalus (lines), SPAM late-time flux Nu (symbols)", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "nusselt.png", dpi=110)
+    plt.close(fig)
+
+    if (DATA / "conduction.json").exists():
+        conduction = json.loads((DATA / "conduction.json").read_text())
+        figure_conduction(conduction, out / "conduction.png")
+        results["conduction"] = {k: conduction[k] for k in ("nusselt", "temperature_max_deviation_over_dT",
+                                                            "density_interior_spread", "dPdy", "minus_rho_g")}
+        results["conduction"]["decay_rate"] = conduction["wave"]["decay_rate"]
+        results["conduction"]["decay_theory_cp"] = conduction["wave"]["theory_cp"]
+    if (DATA / "difference_form.json").exists():
+        results["difference_form"] = json.loads((DATA / "difference_form.json").read_text())
+    (out / "results.json").write_text(json.dumps(results, indent=1) + "\n")
+    return results
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--quick", action="store_true")
+    p.add_argument("--extract", action="store_true")
+    p.add_argument("--out-dir", default=str(HERE))
+    a = p.parse_args()
+    out = Path(a.out_dir)
+    if a.quick:
+        r = quick(out)
+        print(json.dumps({k: r[k] for k in ("nusselt", "temperature_max_deviation_over_dT", "dPdy", "minus_rho_g",
+                                            "seconds")} | {"decay": r["wave"]["decay_rate"]}, indent=1))
+        return
+    if a.extract:
+        extract()
+        return
+    figures(out)
+
+
+if __name__ == "__main__":
+    main()
