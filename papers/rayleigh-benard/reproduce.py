@@ -217,6 +217,7 @@ def extract() -> None:
             kept[name] = series(runs / name) | {"label": label}
     (DATA / "spam_runs.json").write_text(json.dumps(kept) + "\n")
     (DATA / "difference_form.json").write_text(json.dumps(failed_runs(runs / "s1"), indent=1) + "\n")
+    extract_fields()
     print("wrote", ", ".join(kept))
 
 
@@ -368,6 +369,8 @@ def figures(out: Path) -> dict:
     fig.savefig(out / "nusselt.png", dpi=110)
     plt.close(fig)
 
+    if (DATA / "fields").exists():
+        results["fields"] = figure_fields(out / "fields.png")
     if (DATA / "conduction.json").exists():
         conduction = json.loads((DATA / "conduction.json").read_text())
         figure_conduction(conduction, out / "conduction.png")
@@ -379,6 +382,65 @@ def figures(out: Path) -> dict:
         results["difference_form"] = json.loads((DATA / "difference_form.json").read_text())
     (out / "results.json").write_text(json.dumps(results, indent=1) + "\n")
     return results
+
+
+FIELD_FRAMES = [(0, 0.0), (1, 140.0), (3, 420.0)]
+
+
+def extract_fields() -> None:
+    """Mesh averages (`isomorph fields`, 50 x 25 nodes) of frames of the run started on Dedalus's
+    10 Ra_c roll."""
+    out = DATA / "fields"
+    out.mkdir(parents=True, exist_ok=True)
+    trajectory = HERE / "runs" / "from-dedalus54-10" / "out" / "trajectory.xyz"
+    for frame, _ in FIELD_FRAMES:
+        tmp = out / f"tmp{frame}"
+        subprocess.run([binary(), "fields", str(trajectory), "--frame", str(frame), "--grid", "50,25", "--threads", "1",
+                        "--out", str(tmp)], check=True, capture_output=True)
+        (tmp / f"fields_{frame}.csv").replace(out / f"from-dedalus54-10_frame{frame}.csv")
+        for f in tmp.iterdir():
+            f.unlink()
+        tmp.rmdir()
+
+
+def figure_fields(path: Path) -> dict:
+    """Dedalus's steady roll at 10 Ra_c (eps = 0.5) beside the SPAM mesh averages of the run
+    started on it (N = 5076, h = 2.5): temperature and vertical velocity."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ded = np.load(HERE / "reference" / "dedalus" / "ra10" / "fields.npz")
+    L = 50.37856687124  # the SPAM layer (54 rows); Dedalus is in units of L
+    fig, ax = plt.subplots(2, 1 + len(FIELD_FRAMES), figsize=(16, 5.2))
+    vmax = float(np.abs(ded["w"]).max())
+    order = np.argsort(ded["z"][0])
+    X, Z = ded["x"][:, order], ded["z"][:, order]
+    ax[0, 0].pcolormesh(X, Z, ded["T"][:, order], cmap="coolwarm", vmin=0.75, vmax=1.25, shading="auto")
+    ax[1, 0].pcolormesh(X, Z, ded["w"][:, order], cmap="PuOr", vmin=-vmax, vmax=vmax, shading="auto")
+    ax[0, 0].set_title("Dedalus 64 x 32, steady, Nu = 2.040\nT", fontsize=9)
+    ax[1, 0].set_title("w (max %.3f)" % vmax, fontsize=9)
+    out = {"dedalus_w_max": vmax}
+    for col, (frame, t) in enumerate(FIELD_FRAMES, start=1):
+        f = np.loadtxt(DATA / "fields" / f"from-dedalus54-10_frame{frame}.csv", delimiter=",", skiprows=1)
+        x, y = np.unique(f[:, 0]), np.unique(f[:, 1])
+        grid = lambda c: f[:, c].reshape(len(y), len(x)) if np.allclose(f[: len(x), 1], f[0, 1]) else f[:, c].reshape(len(x), len(y)).T
+        T, vy = grid(5), grid(4)
+        ax[0, col].pcolormesh(x / L, y / L, T, cmap="coolwarm", vmin=0.75, vmax=1.25, shading="auto")
+        ax[1, col].pcolormesh(x / L, y / L, vy, cmap="PuOr", vmin=-vmax, vmax=vmax, shading="auto")
+        ax[0, col].set_title(f"SPAM N = 5076, started on it, t = {t:.0f} ({t / L:.1f} L/sqrt(T))\nT (mesh average)",
+                             fontsize=9)
+        ax[1, col].set_title("v_y (max %.2g)" % np.abs(vy).max(), fontsize=9)
+        out[f"spam_vy_max_t{t:.0f}"] = float(np.abs(vy).max())
+    for a in ax.ravel():
+        a.set_aspect("equal")
+        a.set_xticks([])
+        a.set_yticks([])
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return out
 
 
 def main() -> None:
