@@ -33,3 +33,5 @@ done
 for f in 2 4 8; do
   run s3/mid27-$f --rows 27 --epsilon 1.0 --G 1.0 --h 4 --dt 0.35 --image-temperature positive --ra-factor $f --amplitude 1e-3 --steps 8000
 done
+# N = 5076 at 8 Ra_c, eps = 1.5 (stopped at t = 1484, README):
+run s4/strong54-8 --rows 54 --epsilon 1.5 --G 1.5 --h 4 --dt 0.35 --image-temperature positive --ra-factor 8 --amplitude 1e-3 --steps 6000

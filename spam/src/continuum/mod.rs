@@ -259,7 +259,10 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
             text.push_str(&format!(", viscosity eta = {}, eta_V = {} ({operator})", v.shear, v.bulk));
         }
         if let Some(k) = self.physics.conductivity {
-            text.push_str(&format!(", conduction kappa = {k} ({})", self.physics.conduction_operator.name()));
+            text.push_str(&format!(", conduction kappa = {k}"));
+            if self.physics.conduction_operator == ViscousOperator::OnePass {
+                text.push_str(" (one-pass)");
+            }
         }
         if self.physics.pressure == PressureForce::Difference {
             text.push_str(", pressure force in the difference form");
