@@ -133,13 +133,18 @@ def figure_conduction(r: dict, path: Path) -> None:
 
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     w = r["wave"]
-    ax[0].semilogy(w["t"], np.abs(w["amplitude"]), "o", label="SPAM, N = %d" % r["params"]["n_particles"])
     t = np.array(w["t"])
-    a0 = abs(w["amplitude"][0])
-    ax[0].semilogy(t, a0 * np.exp(-w["theory_cp"] * t), "-", label=r"$\kappa k^2/(\rho c_p)$ (isobaric)")
-    ax[0].semilogy(t, a0 * np.exp(-w["theory_cv"] * t), "--", label=r"$\kappa k^2/(\rho c_v)$")
+    a = np.array(w["amplitude"]) - w["residual"]
+    ax[0].semilogy(t, np.abs(a), "o", label="SPAM, N = %d (minus the final residual %.1e)"
+                   % (r["params"]["n_particles"], w["residual"]))
+    i0 = int(np.searchsorted(t, w["fit_from"]))
+    t1 = t[i0:]
+    ax[0].semilogy(t1, a[i0] * np.exp(-w["theory_cp"] * (t1 - t[i0])), "-", label=r"$\kappa k^2/(\rho c_p)$ (isobaric)")
+    ax[0].semilogy(t1, a[i0] * np.exp(-w["theory_cv"] * (t1 - t[i0])), "--", label=r"$\kappa k^2/(\rho c_v)$")
+    ax[0].axvspan(w["fit_from"], w["fit_to"], color="0.9", label="fit window")
+    ax[0].set_ylim(1e-6, 0.1)
     ax[0].set_xlabel("t")
-    ax[0].set_ylabel(r"|T' on sin(2$\pi$y/L)|")
+    ax[0].set_ylabel(r"|T' on sin(2$\pi$y/L)|  (start 0.05)")
     ax[0].set_title("decay of a temperature wave: rate %.4g (c_p theory %.4g)" % (w["decay_rate"], w["theory_cp"]),
                     fontsize=9)
     ax[0].legend(fontsize=8)
