@@ -22,8 +22,9 @@ mod eos_spec;
 
 pub use barotropic::BarotropicModel;
 pub use continuum::{
-    ArtificialViscosity, Conduction, ContinuumModel, Damping, GRADIENT_WITH_WALLS, InitialEnergy, Viscosity,
-    ViscousOperator, WallSpec, WallsSpec, check_wall, validate_gravity,
+    ArtificialViscosity, Conduction, ContinuumModel, Damping, GRADIENT_WITH_WALLS, ImageTemperature, InitialEnergy,
+    PressureForm, PressureSpec, Shifting, Viscosity, ViscousOperator, WallSpec, WallsSpec, check_wall,
+    validate_gravity,
 };
 pub use eam::{EamModel, EamSource, EmbeddingForm, EmbeddingSpec};
 pub use eos_spec::{EosSpec, ThermalEosSpec};

@@ -273,7 +273,7 @@ impl<const D: usize> Work<D> {
                     energy_rate -= mj * (q[i] + q[j]).dot(&g);
                 }
                 if HEAT == HEAT_ONE_PASS {
-                    // THEORY.md 8.8: 2 kappa m_j (w'/r)(T_i - T_j)/(rho_i rho_j), antisymmetric
+                    // THEORY.md 8.14: 2 kappa m_j (w'/r)(T_i - T_j)/(rho_i rho_j), antisymmetric
                     // in m_i de_i, so the heat a pair exchanges is conserved.
                     energy_rate += kappa2 * mj * w_over_r * (temperature[i] - temperature[j]) / (rho[i] * rho[j]);
                 }
