@@ -6,8 +6,8 @@
 //! scene's model into an engine or its twin ([`registry`]), and the commands, each a use of
 //! the core's one run loop: running a scene ([`run`]), the twin comparisons ([`compare`]),
 //! Lyapunov exponents ([`lyapunov`]), the benchmark ([`bench`]), the verification problems
-//! ([`verification`]), smooth fields of a trajectory ([`fields`]) and the LAMMPS deck
-//! ([`lammps`]). The `isomorph` binary (`src/main.rs`) only parses arguments and prints.
+//! ([`verification`]), smooth fields of a trajectory ([`fields`]), the LAMMPS deck
+//! ([`lammps`]) and studies of speed, accuracy and stability over many runs ([`study`]). The `isomorph` binary (`src/main.rs`) only parses arguments and prints.
 
 pub use isomorph_core as core;
 pub use isomorph_md as md;
@@ -22,6 +22,7 @@ pub mod plot;
 pub mod registry;
 pub mod run;
 pub mod scenes;
+pub mod study;
 pub mod verification;
 
 /// Dispatches a const-generic function on a runtime dimension.

@@ -226,6 +226,9 @@ isomorph bench --engine spam --model eam,continuum,continuum-viscous,continuum-c
         #[arg(long)]
         json: bool,
     },
+    /// Speed against accuracy, and stability, over the product of axes varied on a scene.
+    #[command(long_about = isomorph::study::cli::LONG_ABOUT)]
+    Study(isomorph::study::cli::StudyArgs),
 }
 
 #[derive(Args, Debug)]
@@ -530,6 +533,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 println!("{}", serde_json::to_string_pretty(&results)?);
             }
         }
+        Command::Study(args) => isomorph::study::cli::execute(args)?,
     }
     Ok(())
 }

@@ -63,6 +63,9 @@ pub struct RunSummary {
     pub atom_steps_per_second: f64,
     /// The stages (one for a scene without `stages`).
     pub stages: Vec<StageSummary>,
+    /// Wall-clock seconds of each active term of the engines' rates, with its share of the
+    /// stepping time (a timing: not part of the results).
+    pub time_seconds: crate::study::TermTimes,
     /// Files written.
     pub files: Vec<String>,
 }
@@ -100,6 +103,7 @@ fn run_scene_d<const D: usize>(scene: &Scene, out_dir: &Path, progress: &mut dyn
         files.push(out_dir.join(format.file_name()).display().to_string());
     }
     let mut summaries = Vec::with_capacity(plan.len());
+    let mut term_times = crate::study::TermTimes::default();
     let mut last_box = first_box.clone();
     for (k, (stage, bx, engine)) in plan.into_iter().enumerate() {
         // A boundary can change between stages: what was periodic is unwrapped as it is
@@ -119,6 +123,9 @@ fn run_scene_d<const D: usize>(scene: &Scene, out_dir: &Path, progress: &mut dyn
         let mut frames = FrameWriter { outputs: &mut outputs, every: scene.output.every, record_first: k == 0 };
         let report = run_loop(&mut sims, &config, &mut [&mut frames], progress).map_err(|e| stage.locate(e))?;
         let [sim] = sims;
+        term_times.add(&sim.engine.dynamics.term_seconds());
+        let mut warnings = crate::study::ineffective_terms(&stage.scene.model);
+        warnings.extend(report.warnings.into_iter().next().unwrap_or_default());
         state = sim.state;
         summaries.push(StageSummary {
             name: stage.name.clone(),
@@ -135,7 +142,7 @@ fn run_scene_d<const D: usize>(scene: &Scene, out_dir: &Path, progress: &mut dyn
             max_relative_energy_drift: report.max_relative_energy_drift[0],
             thermo: report.thermo.into_iter().next().unwrap_or_default(),
             seconds: report.seconds,
-            warnings: report.warnings.into_iter().next().unwrap_or_default(),
+            warnings,
         });
         last_box = bx;
     }
@@ -147,6 +154,7 @@ fn run_scene_d<const D: usize>(scene: &Scene, out_dir: &Path, progress: &mut dyn
     write_file_atomically(&final_path, &extxyz_frame(&state, &last_box))?;
     files.push(final_path.display().to_string());
     let seconds: f64 = summaries.iter().map(|s| s.seconds).sum();
+    term_times.finish(seconds);
     let last = summaries.last().ok_or_else(|| CoreError::invalid("stages", "at least one stage"))?;
     let summary = RunSummary {
         scene: scene.name.clone(),
@@ -161,6 +169,7 @@ fn run_scene_d<const D: usize>(scene: &Scene, out_dir: &Path, progress: &mut dyn
         seconds,
         atom_steps_per_second: if seconds > 0.0 { state.len() as f64 * scene.steps as f64 / seconds } else { 0.0 },
         stages: summaries,
+        time_seconds: term_times,
         files,
     };
     let summary_path = out_dir.join("summary.json");

@@ -2,12 +2,18 @@
 //!
 //! An engine says how fast its state changes (accelerations, and the rate of specific
 //! energy if it integrates an energy equation); the integrators here advance any engine.
+//! Velocity Verlet, leapfrog and RK4 are floating-point schemes; the bit-reversible leapfrog
+//! ([`IntegratorKind::ReversibleLeapfrog`], module `reversible`) runs on integers.
+
+mod reversible;
 
 use crate::error::{CoreError, Result};
 use crate::neighbourhood::Neighbourhood;
 use crate::state::ParticleState;
 use crate::vector::Vector;
+use reversible::IntegerState;
 use serde::{Deserialize, Serialize};
+use std::time::Instant;
 
 /// Rates of change of a state, filled by [`Dynamics::compute_rates`].
 #[derive(Clone, Debug, Default)]
@@ -133,6 +139,38 @@ pub trait Dynamics<const D: usize> {
     fn neighbour_entries(&self) -> usize {
         self.neighbourhood().map_or(0, |h| h.list.len())
     }
+
+    /// Wall-clock seconds spent in each active term of the rates (density pass, pressure,
+    /// viscosity, conduction, add-ons, wall images...) since the engine was built, in the
+    /// order the engine evaluates them; empty if the engine does not time its terms. What a
+    /// run spends outside them is integration and list upkeep.
+    fn term_seconds(&self) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
+}
+
+/// Accumulates the seconds of named terms, for [`Dynamics::term_seconds`].
+#[derive(Clone, Debug, Default)]
+pub struct TermClock {
+    terms: Vec<(&'static str, f64)>,
+}
+
+impl TermClock {
+    /// Adds the time since `start` to `term` and returns now, the next term's start.
+    pub fn lap(&mut self, term: &'static str, start: Instant) -> Instant {
+        let now = Instant::now();
+        let seconds = now.duration_since(start).as_secs_f64();
+        match self.terms.iter_mut().find(|(name, _)| *name == term) {
+            Some((_, total)) => *total += seconds,
+            None => self.terms.push((term, seconds)),
+        }
+        now
+    }
+
+    /// The seconds of each term, in the order they were first timed.
+    pub fn seconds(&self) -> Vec<(&'static str, f64)> {
+        self.terms.clone()
+    }
 }
 
 /// Which integrator a scene asks for.
@@ -145,6 +183,9 @@ pub enum IntegratorKind {
     Leapfrog,
     /// Classic fourth-order Runge-Kutta, as Hoover uses.
     Rk4,
+    /// Leapfrog on integer positions and velocities (Levesque and Verlet 1993): exactly
+    /// time-reversible in the bits; second order. Rates of the positions only.
+    ReversibleLeapfrog,
 }
 
 impl IntegratorKind {
@@ -154,8 +195,13 @@ impl IntegratorKind {
             IntegratorKind::VelocityVerlet => "velocity-verlet",
             IntegratorKind::Leapfrog => "leapfrog",
             IntegratorKind::Rk4 => "rk4",
+            IntegratorKind::ReversibleLeapfrog => "reversible-leapfrog",
         }
     }
+
+    /// Every kind, in the order the scene docs list them.
+    pub const ALL: [IntegratorKind; 4] =
+        [IntegratorKind::VelocityVerlet, IntegratorKind::Leapfrog, IntegratorKind::Rk4, IntegratorKind::ReversibleLeapfrog];
 
     /// Parses the scene spelling.
     pub fn parse(name: &str) -> Result<Self> {
@@ -163,9 +209,11 @@ impl IntegratorKind {
             "velocity-verlet" | "verlet" | "vv" => Ok(Self::VelocityVerlet),
             "leapfrog" => Ok(Self::Leapfrog),
             "rk4" | "runge-kutta" => Ok(Self::Rk4),
-            other => {
-                Err(CoreError::invalid("integrator", format!("one of velocity-verlet, leapfrog, rk4; got {other:?}")))
-            }
+            "reversible-leapfrog" | "reversible" | "bit-reversible" => Ok(Self::ReversibleLeapfrog),
+            other => Err(CoreError::invalid(
+                "integrator",
+                format!("one of velocity-verlet, leapfrog, rk4, reversible-leapfrog; got {other:?}"),
+            )),
         }
     }
 
@@ -186,6 +234,8 @@ pub struct Integrator<const D: usize> {
     half_velocities: Vec<Vector<D>>,
     half_energies: Vec<f64>,
     scratch: Option<Box<Rk4Scratch<D>>>,
+    /// The reversible leapfrog's integer state.
+    integers: Option<Box<IntegerState<D>>>,
     /// The engine's last rate evaluation was at the current state.
     rates_current: bool,
 }
@@ -206,6 +256,7 @@ impl<const D: usize> Integrator<D> {
             half_velocities: Vec::new(),
             half_energies: Vec::new(),
             scratch: None,
+            integers: None,
             rates_current: false,
         }
     }
@@ -219,6 +270,36 @@ impl<const D: usize> Integrator<D> {
     pub fn reset(&mut self) {
         self.primed = false;
         self.rates_current = false;
+        // Leapfrog's staggered velocities are re-derived from the state's at the next step
+        // (an `evaluate` in between marks the rates known, not the staggered velocities).
+        self.half_velocities.clear();
+        self.half_energies.clear();
+        self.integers = None;
+    }
+
+    /// Makes the state what the integrator will step from with `dt`: for the reversible
+    /// leapfrog, positions and velocities put on its integer grid (so the state then holds
+    /// exactly the integers it carries, and a run can be compared with its start bit for bit);
+    /// for the others, the rates of the state, if not known. An engine the integrator cannot
+    /// run is an error here.
+    pub fn synchronise(
+        &mut self,
+        dynamics: &mut (impl Dynamics<D> + ?Sized),
+        state: &mut ParticleState<D>,
+        dt: f64,
+    ) -> Result<()> {
+        self.ensure_sizes(state.len(), dynamics.evolves_specific_energy());
+        if self.kind == IntegratorKind::ReversibleLeapfrog {
+            if !self.integers.as_ref().is_some_and(|g| g.fits(state.len(), dt)) {
+                self.integers = Some(Box::new(IntegerState::start(dynamics, state, &mut self.rates, dt)?));
+                self.rates_current = true;
+            }
+            return Ok(());
+        }
+        if !self.rates_current {
+            self.evaluate(dynamics, state)?;
+        }
+        Ok(())
     }
 
     /// Observes the engine at the current state: energies and fresh per-particle fields.
@@ -231,10 +312,15 @@ impl<const D: usize> Integrator<D> {
         state: &mut ParticleState<D>,
     ) -> Result<Evaluation> {
         self.ensure_sizes(state.len(), dynamics.evolves_specific_energy());
+        if self.kind == IntegratorKind::ReversibleLeapfrog
+            && let Some(refused) = reversible::refusal(dynamics)
+        {
+            return Err(refused);
+        }
         if !self.rates_current {
             dynamics.compute_rates(state, &mut self.rates)?;
             self.rates_current = true;
-            if self.kind != IntegratorKind::Rk4 {
+            if matches!(self.kind, IntegratorKind::VelocityVerlet | IntegratorKind::Leapfrog) {
                 self.primed = true;
             }
         }
@@ -268,10 +354,21 @@ impl<const D: usize> Integrator<D> {
             IntegratorKind::VelocityVerlet => self.velocity_verlet(dynamics, state, dt)?,
             IntegratorKind::Leapfrog => self.leapfrog(dynamics, state, dt)?,
             IntegratorKind::Rk4 => self.rk4(dynamics, state, dt)?,
+            IntegratorKind::ReversibleLeapfrog => {
+                self.synchronise(dynamics, state, dt)?;
+                if let Some(integers) = self.integers.as_deref_mut() {
+                    integers.step(dynamics, state, &mut self.rates)?;
+                }
+                self.rates_current = true;
+            }
         }
         state.time += dt;
         state.step += 1;
-        dynamics.end_of_step(state)
+        dynamics.end_of_step(state)?;
+        if let Some(integers) = self.integers.as_deref_mut() {
+            integers.follow_wrap(state);
+        }
+        Ok(())
     }
 
     fn velocity_verlet(

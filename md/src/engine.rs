@@ -1,7 +1,7 @@
 //! The MD engine: Newton's equations for a pair potential over a shared neighbour list.
 
 use crate::potential::PairPotential;
-use isomorph_core::integrator::{Dynamics, Evaluation, Rates};
+use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TermClock};
 use isomorph_core::neighbourhood::Neighbourhood;
 use isomorph_core::pairs::{ordered_sum, sum_pair_scalars, sum_pair_vectors};
 use isomorph_core::state::ParticleState;
@@ -15,13 +15,21 @@ pub struct MdEngine<const D: usize, P: PairPotential> {
     forces: Vec<Vector<D>>,
     virial: Vec<f64>,
     energy: Vec<f64>,
+    clock: TermClock,
 }
 
 impl<const D: usize, P: PairPotential> MdEngine<D, P> {
     /// An engine for `potential` in `neighbourhood` (whose cutoff must cover the potential).
     pub fn new(potential: P, neighbourhood: Neighbourhood<D>) -> Result<Self> {
         neighbourhood.require_range(potential.range(), "the potential's range")?;
-        Ok(Self { potential, neighbourhood, forces: Vec::new(), virial: Vec::new(), energy: Vec::new() })
+        Ok(Self {
+            potential,
+            neighbourhood,
+            forces: Vec::new(),
+            virial: Vec::new(),
+            energy: Vec::new(),
+            clock: TermClock::default(),
+        })
     }
 
     /// The potential.
@@ -57,7 +65,9 @@ impl<const D: usize, P: PairPotential> MdEngine<D, P> {
 
 impl<const D: usize, P: PairPotential> Dynamics<D> for MdEngine<D, P> {
     fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()> {
+        let start = std::time::Instant::now();
         self.neighbourhood.prepare(state)?;
+        let start = self.clock.lap("neighbour list", start);
         let n = state.len();
         self.forces.resize(n, Vector::<D>::zeros());
         self.virial.resize(n, 0.0);
@@ -73,6 +83,7 @@ impl<const D: usize, P: PairPotential> Dynamics<D> for MdEngine<D, P> {
         for ((a, f), m) in rates.accelerations.iter_mut().zip(&self.forces).zip(masses) {
             *a = *f / *m;
         }
+        self.clock.lap("pair forces", start);
         Ok(())
     }
 
@@ -90,5 +101,9 @@ impl<const D: usize, P: PairPotential> Dynamics<D> for MdEngine<D, P> {
 
     fn neighbourhood_mut(&mut self) -> Option<&mut Neighbourhood<D>> {
         Some(&mut self.neighbourhood)
+    }
+
+    fn term_seconds(&self) -> Vec<(&'static str, f64)> {
+        self.clock.seconds()
     }
 }

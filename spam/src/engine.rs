@@ -4,7 +4,7 @@
 use isomorph_core::Result;
 use isomorph_core::addons::AddOns;
 use isomorph_core::eos::{EquationOfState, particle_factor};
-use isomorph_core::integrator::{Dynamics, Evaluation, Rates};
+use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TermClock};
 use isomorph_core::kernel::WeightFunction;
 use isomorph_core::neighbourhood::Neighbourhood;
 use isomorph_core::pairs::{density_sum, ordered_sum, sum_pair_vectors};
@@ -22,6 +22,7 @@ pub struct SpamEngine<const D: usize, E: EquationOfState, K: WeightFunction> {
     /// `P_i / rho_i^2`, the per-particle factor of the pair term.
     pressure_over_rho2: Vec<f64>,
     virial: Vec<f64>,
+    clock: TermClock,
 }
 
 impl<const D: usize, E: EquationOfState, K: WeightFunction> SpamEngine<D, E, K> {
@@ -36,6 +37,7 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> SpamEngine<D, E, K> 
             addons: AddOns::none(),
             pressure_over_rho2: Vec::new(),
             virial: Vec::new(),
+            clock: TermClock::default(),
         })
     }
 
@@ -87,9 +89,11 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> SpamEngine<D, E, K> 
 
 impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for SpamEngine<D, E, K> {
     fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()> {
+        let start = std::time::Instant::now();
         let n = state.len();
         state.density.resize(n, 0.0);
         self.compute_density(state)?;
+        let start = self.clock.lap("density", start);
         self.pressure_over_rho2.resize(n, 0.0);
         let at = (state.step, state.time);
         for (i, (a, &rho)) in self.pressure_over_rho2.iter_mut().zip(&state.density).enumerate() {
@@ -103,6 +107,7 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
                 at,
             )?;
         }
+        let start = self.clock.lap("equation of state", start);
         self.virial.resize(n, 0.0);
         let masses = &state.masses;
         let kernel = &self.kernel;
@@ -121,11 +126,13 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
         for (a, m) in rates.accelerations.iter_mut().zip(masses) {
             *a /= *m;
         }
+        let start = self.clock.lap("pressure forces", start);
         if !self.addons.is_empty() {
             self.addons.compute(&self.neighbourhood.list, &state.positions, masses);
             for ((a, f), m) in rates.accelerations.iter_mut().zip(self.addons.forces()).zip(masses) {
                 *a += *f / *m;
             }
+            self.clock.lap("add-ons", start);
         }
         Ok(())
     }
@@ -151,5 +158,9 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
 
     fn neighbourhood_mut(&mut self) -> Option<&mut Neighbourhood<D>> {
         Some(&mut self.neighbourhood)
+    }
+
+    fn term_seconds(&self) -> Vec<(&'static str, f64)> {
+        self.clock.seconds()
     }
 }

@@ -7,7 +7,7 @@ use super::force_law::{
 use crate::potential::PairPotential;
 use isomorph_core::addons::AddOns;
 use isomorph_core::eos::particle_factor;
-use isomorph_core::integrator::{Dynamics, Evaluation, Rates};
+use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TermClock};
 use isomorph_core::kernel::Lucy;
 use isomorph_core::neighbourhood::Neighbourhood;
 use isomorph_core::pairs::{ordered_sum, sum_pair_scalars, sum_pair_vectors};
@@ -30,6 +30,7 @@ pub struct EamEngine<const D: usize, F: Embedding, R: DensityFunction = KernelDe
     forces: Vec<Vector<D>>,
     virial: Vec<f64>,
     energy: Vec<f64>,
+    clock: TermClock,
 }
 
 impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> EamEngine<D, F, R, P> {
@@ -48,6 +49,7 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> EamEngi
             forces: Vec::new(),
             virial: Vec::new(),
             energy: Vec::new(),
+            clock: TermClock::default(),
         })
     }
 
@@ -159,7 +161,9 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> EamEngi
 
 impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamics<D> for EamEngine<D, F, R, P> {
     fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()> {
+        let start = std::time::Instant::now();
         self.compute_density(state)?;
+        let start = self.clock.lap("density", start);
         let n = state.len();
         self.fp.resize(n, 0.0);
         let at = (state.step, state.time);
@@ -167,6 +171,7 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamic
             let found = || format!("density {rho} ({})", self.embedding.describe());
             *fp = particle_factor(Ok(()), self.embedding.derivative(m, rho), "F'", i, found, at)?;
         }
+        let start = self.clock.lap("embedding", start);
         self.forces.resize(n, Vector::<D>::zeros());
         self.virial.resize(n, 0.0);
         let masses = &state.masses;
@@ -183,11 +188,13 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamic
             &mut self.forces,
             &mut self.virial,
         );
+        let start = self.clock.lap("pair forces", start);
         if !self.addons.is_empty() {
             self.addons.compute(&self.neighbourhood.list, &state.positions, masses);
             for (f, g) in self.forces.iter_mut().zip(self.addons.forces()) {
                 *f += *g;
             }
+            self.clock.lap("add-ons", start);
         }
         for ((a, f), m) in rates.accelerations.iter_mut().zip(&self.forces).zip(masses) {
             *a = *f / *m;
@@ -210,6 +217,10 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamic
 
     fn neighbourhood_mut(&mut self) -> Option<&mut Neighbourhood<D>> {
         Some(&mut self.neighbourhood)
+    }
+
+    fn term_seconds(&self) -> Vec<(&'static str, f64)> {
+        self.clock.seconds()
     }
 }
 

@@ -47,7 +47,7 @@ pub use isomorph_core::pair_terms::Matrix;
 use isomorph_core::addons::AddOns;
 use isomorph_core::eos::ThermalEos;
 use isomorph_core::geometry::Boundary;
-use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TimeStepLimit};
+use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TermClock, TimeStepLimit};
 use isomorph_core::kernel::WeightFunction;
 use isomorph_core::model::{GRADIENT_WITH_WALLS, check_wall};
 use isomorph_core::neighbour::{ListKind, NeighbourList};
@@ -75,6 +75,7 @@ pub struct ContinuumEngine<const D: usize, E: ThermalEos, K: WeightFunction> {
     walls: Option<ImageWalls<D>>,
     ghosts: Option<Box<Ghosts<D>>>,
     addons: AddOns<D, K>,
+    clock: TermClock,
 }
 
 impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> {
@@ -119,6 +120,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
             walls: None,
             ghosts: None,
             addons: AddOns::none(),
+            clock: TermClock::default(),
         })
     }
 
@@ -308,6 +310,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
 
 impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for ContinuumEngine<D, E, K> {
     fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()> {
+        let start = std::time::Instant::now();
         if !self.prepared {
             self.prepare(state)?;
         } else if self.walls.is_some() {
@@ -323,46 +326,58 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
         let conductivity = physics.conductivity;
         let sound = physics.artificial_viscosity.is_some();
         let inert = self.heat_is_inert();
-        let Self { eos, kernel, neighbourhood, work, walls, ghosts, addons, .. } = self;
+        let Self { eos, kernel, neighbourhood, work, walls, ghosts, addons, clock, .. } = self;
+        let mut start = clock.lap(if walls.is_some() { "neighbour list" } else { "density" }, start);
         match (walls.as_ref(), ghosts.as_deref_mut()) {
             (Some(walls), Some(ghosts)) => {
                 ghosts.build(state, walls, kernel)?;
                 ghosts.fill_images(eos, walls);
+                start = clock.lap("wall images and density", start);
                 work.thermodynamics(eos, &ghosts.state, sound)?;
+                start = clock.lap("equation of state", start);
                 let ext = &ghosts.state;
                 if let Some(visc) = two_pass {
                     work.velocity_gradient(kernel, &ghosts.list, ext);
                     ghosts.mirror_velocity_gradients(&mut work.velocity_gradient, walls);
                     work.viscous_stress_from_gradient(ext, visc);
+                    start = clock.lap("viscous stress (velocity gradient)", start);
                 }
                 if let Some(kappa) = conductivity {
                     work.temperature_gradient(kernel, &ghosts.list, ext);
                     ghosts.mirror_temperature_gradients(&mut work.temperature_gradient, walls);
                     work.heat_flux_from_gradient(ext, kappa);
+                    start = clock.lap("heat flux (temperature gradient)", start);
                 }
                 work.terms.resize(ext.len(), Terms::zero());
                 work.run_pair_terms(kernel, &ghosts.list, ext, &physics, inert);
+                start = clock.lap("pair terms", start);
                 if !addons.is_empty() {
                     addons.compute(&ghosts.list, &ext.positions, &ext.masses);
+                    start = clock.lap("add-ons", start);
                 }
                 // The real particles' densities include their images.
                 state.density[..n].copy_from_slice(&ext.density[..n]);
             }
             _ => {
                 work.thermodynamics(eos, state, sound)?;
+                start = clock.lap("equation of state", start);
                 let list = &neighbourhood.list;
                 if let Some(visc) = two_pass {
                     work.velocity_gradient(kernel, list, state);
                     work.viscous_stress_from_gradient(state, visc);
+                    start = clock.lap("viscous stress (velocity gradient)", start);
                 }
                 if let Some(kappa) = conductivity {
                     work.temperature_gradient(kernel, list, state);
                     work.heat_flux_from_gradient(state, kappa);
+                    start = clock.lap("heat flux (temperature gradient)", start);
                 }
                 work.terms.resize(n, Terms::zero());
                 work.run_pair_terms(kernel, list, state, &physics, inert);
+                start = clock.lap("pair terms", start);
                 if !addons.is_empty() {
                     addons.compute(list, &state.positions, &state.masses);
+                    start = clock.lap("add-ons", start);
                 }
             }
         }
@@ -389,6 +404,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
             }
         }
         self.sync_inert_heat(state);
+        self.clock.lap("gravity, drag and totals", start);
         Ok(())
     }
 
@@ -499,5 +515,9 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
 
     fn neighbourhood_mut(&mut self) -> Option<&mut Neighbourhood<D>> {
         Some(&mut self.neighbourhood)
+    }
+
+    fn term_seconds(&self) -> Vec<(&'static str, f64)> {
+        self.clock.seconds()
     }
 }
