@@ -335,6 +335,9 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     first.temperature, last.temperature, first.pressure, last.pressure
                 );
                 println!("  {:.3} s, {:.3e} atom-steps/s", summary.seconds, summary.atom_steps_per_second);
+                if let Some(terms) = summary.time_seconds.to_text() {
+                    println!("  {terms}");
+                }
                 for stage in &summary.stages {
                     for w in &stage.warnings {
                         eprintln!("warning: {}: {w}", stage.name);

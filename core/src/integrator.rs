@@ -200,8 +200,12 @@ impl IntegratorKind {
     }
 
     /// Every kind, in the order the scene docs list them.
-    pub const ALL: [IntegratorKind; 4] =
-        [IntegratorKind::VelocityVerlet, IntegratorKind::Leapfrog, IntegratorKind::Rk4, IntegratorKind::ReversibleLeapfrog];
+    pub const ALL: [IntegratorKind; 4] = [
+        IntegratorKind::VelocityVerlet,
+        IntegratorKind::Leapfrog,
+        IntegratorKind::Rk4,
+        IntegratorKind::ReversibleLeapfrog,
+    ];
 
     /// Parses the scene spelling.
     pub fn parse(name: &str) -> Result<Self> {

@@ -45,6 +45,9 @@ pub struct ChartResult {
     /// more accurate.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub pareto: Vec<usize>,
+    /// Why the chart was not drawn (no run had what it plots): the study's results stand.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub skipped: Option<String>,
 }
 
 const COLOURS: [RGBColor; 8] = [
@@ -95,11 +98,7 @@ fn by_curve<'a>(runs: &'a [RunRecord], keys: &[String]) -> Vec<(String, Vec<&'a 
 }
 
 fn transform(v: f64, log: bool) -> Option<f64> {
-    if log {
-        (v > 0.0).then(|| v.log10())
-    } else {
-        Some(v)
-    }
+    if log { (v > 0.0).then(|| v.log10()) } else { Some(v) }
 }
 
 fn tick_text(v: f64, log: bool) -> String {
@@ -144,10 +143,10 @@ pub fn draw_charts(results: &StudyResults, dir: &Path) -> Result<Vec<ChartResult
     let mut out = Vec::new();
     for chart in &results.spec.charts {
         let path = dir.join(chart.file());
-        let found = match chart {
+        let drawn = match chart {
             ChartSpec::ErrorCost { file, title, x, y, curves } => {
                 let title = title.clone().unwrap_or_else(|| format!("{}: {y} against {x}", results.name));
-                error_cost(&results.runs, &path, file, &title, x, y, curves)?
+                error_cost(&results.runs, &path, file, &title, x, y, curves)
             }
             ChartSpec::StabilityMap { file, title, x, y, panels, predicted, log_x } => {
                 let y = y
@@ -155,19 +154,32 @@ pub fn draw_charts(results: &StudyResults, dir: &Path) -> Result<Vec<ChartResult
                     .or_else(|| results.spec.bisect.as_ref().map(|b| b.key.clone()))
                     .unwrap_or_else(|| "dt".into());
                 let title = title.clone().unwrap_or_else(|| format!("{}: stability", results.name));
-                stability_map(&results.runs, &results.groups, &path, file, &title, x, &y, panels, predicted, *log_x)?
+                stability_map(&results.runs, &results.groups, &path, file, &title, x, &y, panels, predicted, *log_x)
             }
             ChartSpec::Line { file, title, x, y, curves, log_x, log_y, fit } => {
                 let title = title.clone().unwrap_or_else(|| format!("{}: {} against {x}", results.name, y.join(", ")));
-                line_chart(&results.runs, &path, file, &title, x, y, curves, *log_x, *log_y, *fit)?
+                line_chart(&results.runs, &path, file, &title, x, y, curves, *log_x, *log_y, *fit)
             }
         };
-        out.push(found);
+        // A chart with nothing to plot (every run failed, say) is reported, not fatal: the
+        // runs are the study's results.
+        out.push(drawn.unwrap_or_else(|e| ChartResult {
+            file: chart.file().into(),
+            kind: String::new(),
+            curves: Vec::new(),
+            pareto: Vec::new(),
+            skipped: Some(e.to_string()),
+        }));
     }
     Ok(out)
 }
 
-fn fit_curve(points: &[(f64, f64)], log_x: bool, log_y: bool, window: Option<[f64; 2]>) -> (usize, Option<f64>, Option<f64>) {
+fn fit_curve(
+    points: &[(f64, f64)],
+    log_x: bool,
+    log_y: bool,
+    window: Option<[f64; 2]>,
+) -> (usize, Option<f64>, Option<f64>) {
     let chosen: Vec<(f64, f64)> = points
         .iter()
         .filter(|(_, y)| window.is_none_or(|[lo, hi]| *y >= lo && *y <= hi))
@@ -237,7 +249,8 @@ fn error_cost(
         p.sort_by(|a, b| a.0.total_cmp(&b.0));
         p
     };
-    let transformed = all.iter().map(|&(_, c, e)| (c.log10(), e.log10())).chain(failed.iter().map(|c| (c.log10(), f64::NAN)));
+    let transformed =
+        all.iter().map(|&(_, c, e)| (c.log10(), e.log10())).chain(failed.iter().map(|c| (c.log10(), f64::NAN)));
     let Some(((x0, x1), (y0, y1))) = bounds(transformed) else {
         return Err(CoreError::invalid(format!("chart {file}"), format!("runs with finite positive {x} and {y}")));
     };
@@ -303,7 +316,7 @@ fn error_cost(
         root.present().map_err(plot_error)?;
     }
     write_png(path, &buffer, WIDTH, HEIGHT)?;
-    Ok(ChartResult { file: file.into(), kind: "error-cost".into(), curves: fits, pareto: front })
+    Ok(ChartResult { file: file.into(), kind: "error-cost".into(), curves: fits, pareto: front, skipped: None })
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -362,9 +375,23 @@ fn stability_map(
                 })
                 .collect();
             measured.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let (fitted, slope, intercept) =
-                fit_curve(&measured.iter().map(|&(a, b)| (if log_x { 10f64.powf(a) } else { a }, 10f64.powf(b))).collect::<Vec<_>>(), log_x, true, None);
-            fits.push(CurveFit { label: label.clone(), y: format!("largest stable {y}"), points: measured.len(), fitted, slope, intercept });
+            let (fitted, slope, intercept) = fit_curve(
+                &measured
+                    .iter()
+                    .map(|&(a, b)| (if log_x { 10f64.powf(a) } else { a }, 10f64.powf(b)))
+                    .collect::<Vec<_>>(),
+                log_x,
+                true,
+                None,
+            );
+            fits.push(CurveFit {
+                label: label.clone(),
+                y: format!("largest stable {y}"),
+                points: measured.len(),
+                fitted,
+                slope,
+                intercept,
+            });
             let all = list.iter().filter_map(|r| point(r)).chain(lines.iter().flat_map(|l| l.1.iter().copied()));
             let Some(((x0, x1), (y0, y1))) = bounds(all) else { continue };
             let mut chart = ChartBuilder::on(&area)
@@ -385,7 +412,8 @@ fn stability_map(
                 .label_style(("sans-serif", 13))
                 .draw()
                 .map_err(plot_error)?;
-            let stable: Vec<(f64, f64)> = list.iter().filter(|r| r.outcome.is_stable()).filter_map(|r| point(r)).collect();
+            let stable: Vec<(f64, f64)> =
+                list.iter().filter(|r| r.outcome.is_stable()).filter_map(|r| point(r)).collect();
             let unstable: Vec<(f64, f64)> =
                 list.iter().filter(|r| !r.outcome.is_stable()).filter_map(|r| point(r)).collect();
             chart
@@ -398,7 +426,7 @@ fn stability_map(
                 .map_err(plot_error)?
                 .label("unstable or failed run")
                 .legend(|(x, y)| Cross::new((x + 10, y), 5, RED.stroke_width(2)));
-            if measured.len() > 0 {
+            if !measured.is_empty() {
                 chart
                     .draw_series(LineSeries::new(measured.clone(), BLACK.stroke_width(2)))
                     .map_err(plot_error)?
@@ -425,7 +453,7 @@ fn stability_map(
         root.present().map_err(plot_error)?;
     }
     write_png(path, &buffer, WIDTH, height)?;
-    Ok(ChartResult { file: file.into(), kind: "stability-map".into(), curves: fits, pareto: Vec::new() })
+    Ok(ChartResult { file: file.into(), kind: "stability-map".into(), curves: fits, pareto: Vec::new(), skipped: None })
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -446,7 +474,8 @@ fn line_chart(
     let mut fits = Vec::new();
     for y in ys {
         for (label, list) in &curves {
-            let mut points: Vec<(f64, f64)> = list.iter().filter_map(|r| Some((value_of(r, x)?, value_of(r, y)?))).collect();
+            let mut points: Vec<(f64, f64)> =
+                list.iter().filter_map(|r| Some((value_of(r, x)?, value_of(r, y)?))).collect();
             points.sort_by(|a, b| a.0.total_cmp(&b.0));
             let (fitted, slope, intercept) = fit_curve(&points, log_x, log_y, window);
             let name = if ys.len() > 1 { format!("{y}: {label}") } else { label.clone() };
@@ -488,7 +517,9 @@ fn line_chart(
         let zeros: Vec<(f64, String)> = series
             .iter()
             .flat_map(|(label, pts)| {
-                pts.iter().filter(|p| log_y && p.1 == 0.0).filter_map(move |p| Some((transform(p.0, log_x)?, label.clone())))
+                pts.iter()
+                    .filter(|p| log_y && p.1 == 0.0)
+                    .filter_map(move |p| Some((transform(p.0, log_x)?, label.clone())))
             })
             .collect();
         if !zeros.is_empty() {
@@ -520,5 +551,5 @@ fn line_chart(
         root.present().map_err(plot_error)?;
     }
     write_png(path, &buffer, WIDTH, HEIGHT)?;
-    Ok(ChartResult { file: file.into(), kind: "line".into(), curves: fits, pareto: Vec::new() })
+    Ok(ChartResult { file: file.into(), kind: "line".into(), curves: fits, pareto: Vec::new(), skipped: None })
 }

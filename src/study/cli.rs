@@ -65,9 +65,8 @@ isomorph study --scene lucy --set n=400 --vary temperature=0.001,0.01,0.1 --vary
 --bisect dt=0.1..8 --duration 50 --out map/";
 
 fn parse_axis(item: &str) -> Result<Axis> {
-    let (key, raw) = item
-        .split_once('=')
-        .ok_or_else(|| CoreError::invalid("--vary", format!("KEY=V1,V2,..., got {item:?}")))?;
+    let (key, raw) =
+        item.split_once('=').ok_or_else(|| CoreError::invalid("--vary", format!("KEY=V1,V2,..., got {item:?}")))?;
     let raw = raw.trim();
     let values: Vec<Value> = if raw.starts_with('[') {
         match serde_json::from_str::<Value>(raw) {
@@ -166,7 +165,13 @@ fn default_charts(spec: &StudySpec) -> Vec<ChartSpec> {
     }
     let curves: Vec<String> = names.iter().filter(|n| n.as_str() != "dt").cloned().collect();
     let y = if spec.reference.is_some() { "reference_error" } else { "energy_drift" };
-    vec![ChartSpec::ErrorCost { file: "error_cost.png".into(), title: None, x: "particle_evaluations_per_time".into(), y: y.into(), curves }]
+    vec![ChartSpec::ErrorCost {
+        file: "error_cost.png".into(),
+        title: None,
+        x: "particle_evaluations_per_time".into(),
+        y: y.into(),
+        curves,
+    }]
 }
 
 /// Runs the command.
@@ -203,11 +208,16 @@ pub fn execute(args: StudyArgs) -> std::result::Result<(), Box<dyn std::error::E
         results.name,
         results.runs.len(),
         results.failed_runs,
-        if results.references.is_empty() { String::new() } else { format!(", {} reference runs", results.references.len()) },
+        if results.references.is_empty() {
+            String::new()
+        } else {
+            format!(", {} reference runs", results.references.len())
+        },
         results.seconds
     );
     for run in results.runs.iter().filter(|r| !r.outcome.is_stable()) {
-        let label: Vec<String> = run.values.iter().map(|(k, v)| format!("{k}={}", super::spec::value_text(v))).collect();
+        let label: Vec<String> =
+            run.values.iter().map(|(k, v)| format!("{k}={}", super::spec::value_text(v))).collect();
         let why = match &run.outcome {
             super::Outcome::Unstable { step, reason, .. } => format!("unstable at step {step}: {reason}"),
             super::Outcome::Failed { reason } => format!("failed: {reason}"),
@@ -226,6 +236,9 @@ pub fn execute(args: StudyArgs) -> std::result::Result<(), Box<dyn std::error::E
         );
     }
     for chart in &results.charts {
+        if let Some(why) = &chart.skipped {
+            println!("  {}: not drawn: {why}", chart.file);
+        }
         for c in &chart.curves {
             if let Some(slope) = c.slope {
                 println!("  {}: {} ({}): slope {slope:.3} over {} points", chart.file, c.label, c.y, c.fitted);

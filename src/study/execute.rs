@@ -105,6 +105,8 @@ pub struct ReferenceState {
     periodic: Vec<bool>,
     total_energy: Option<f64>,
     probe_rate: Option<f64>,
+    /// The simulated time it reached.
+    time: f64,
 }
 
 /// What one execution produced.
@@ -445,7 +447,18 @@ fn finish_run<const D: usize>(
     out.reference.lengths = sim.bx.lengths().iter().copied().collect();
     out.reference.periodic = (0..D).map(|a| sim.bx.is_periodic(a)).collect();
     out.reference.probe_rate = metrics.get("probe_rate").copied();
+    out.reference.time = state.time;
     let Some(r) = reference else { return };
+    if (state.time - r.time).abs() > 1e-9 * r.time.abs().max(1e-300) {
+        // `steps = round(duration/dt)` does not always reach the duration exactly: comparing
+        // states at different times would measure the flow, not the error.
+        metrics.remove("reference_energy_error");
+        out.warnings.push(format!(
+            "no reference error: this run reached t = {} and its reference t = {} (duration/dt is not a whole number of steps)",
+            state.time, r.time
+        ));
+        return;
+    }
     if let (Some(rate), Some(reference_rate)) = (metrics.get("probe_rate").copied(), r.probe_rate) {
         put(metrics, "reference_probe_error", ((rate - reference_rate) / reference_rate).abs());
     }
@@ -474,7 +487,12 @@ fn finish_run<const D: usize>(
     }
 }
 
-fn probe_metrics<const D: usize>(probe: &Probe<D>, expected: Option<f64>, scene: &Scene, metrics: &mut BTreeMap<String, f64>) {
+fn probe_metrics<const D: usize>(
+    probe: &Probe<D>,
+    expected: Option<f64>,
+    scene: &Scene,
+    metrics: &mut BTreeMap<String, f64>,
+) {
     if let (Some(first), Some(last)) = (probe.samples.first(), probe.samples.last()) {
         put(metrics, "probe_initial", first.1);
         put(metrics, "probe_final", last.1);
@@ -538,8 +556,7 @@ fn predictions<const D: usize>(
         }
         if measures.decay_spectrum {
             let speed = sim.state.velocities.iter().map(|v| v.norm()).fold(1e-3, f64::max);
-            let (min, _) =
-                extreme_eigenvalues(fresh.dynamics.as_mut(), &sim.state, Variable::Velocity, 80, speed, 13)?;
+            let (min, _) = extreme_eigenvalues(fresh.dynamics.as_mut(), &sim.state, Variable::Velocity, 80, speed, 13)?;
             let lambda_max = (-min).max(0.0);
             put(metrics, "lambda_max", lambda_max);
             if lambda_max > 0.0 {
@@ -578,8 +595,8 @@ fn reversal<const D: usize>(
     sim.reset();
     let back = run_loop(std::slice::from_mut(sim), config, &mut [], &mut |_| {})?;
     let state = &sim.state;
-    let exact = state.positions == start.positions
-        && state.velocities.iter().zip(&start.velocities).all(|(v, v0)| *v == -*v0);
+    let exact =
+        state.positions == start.positions && state.velocities.iter().zip(&start.velocities).all(|(v, v0)| *v == -*v0);
     let (mut worst, mut phase) = (0.0f64, 0.0);
     for i in 0..state.len() {
         let dx = sim.bx.displacement(&state.positions[i], &start.positions[i]);

@@ -47,11 +47,8 @@ impl<const D: usize> Neighbours<D> {
         }
         let kernel = Lucy::new(D, h)?;
         let x0 = state.positions[0];
-        let d: Vec<Vector<D>> = state.positions[1..]
-            .iter()
-            .map(|x| bx.displacement(&x0, x))
-            .filter(|d| d.norm() < range)
-            .collect();
+        let d: Vec<Vector<D>> =
+            state.positions[1..].iter().map(|x| bx.displacement(&x0, x)).filter(|d| d.norm() < range).collect();
         let rho = mass * kernel.value(0.0) + d.iter().map(|d| mass * kernel.value(d.norm())).sum::<f64>();
         Ok(Self { d, mass, rho, kernel })
     }
@@ -93,13 +90,13 @@ pub struct LatticeSpectrum {
     pub density: f64,
 }
 
+/// `P(rho, rho_0)`: a model's pressure at a density.
+type PressureLaw = Box<dyn Fn(f64, f64) -> f64>;
+
 /// The mechanical response of a model: `P(rho)`, the smoothing length and the core add-on;
 /// an ideal gas responds adiabatically, `P = (gamma - 1) e rho (rho/rho_0)^(gamma - 1)` about
 /// its state (`e` the state's mean specific energy, `rho_0` the lattice density).
-fn barotropic<const D: usize>(
-    scene: &Scene,
-    state: &ParticleState<D>,
-) -> Result<(f64, Box<dyn Fn(f64, f64) -> f64>, Option<CoreSpec>)> {
+fn barotropic<const D: usize>(scene: &Scene, state: &ParticleState<D>) -> Result<(f64, PressureLaw, Option<CoreSpec>)> {
     use isomorph_core::eos::EquationOfState;
     let not = |why: &str| CoreError::invalid("lattice theory", format!("a barotropic model (P(rho)), {why}"));
     match &scene.model {

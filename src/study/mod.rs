@@ -188,9 +188,13 @@ pub fn run_study(study: &Study, options: &StudyOptions, progress: &(dyn Fn(Progr
             let work: Vec<(usize, &Point)> = points.iter().enumerate().collect();
             let executed = parallel_map(work, options.jobs, |(i, point)| {
                 let reference = reference_of[i].map(|k| &reference_runs[k]);
-                let mut e = execute(study, &scenes[i], reference.filter(|r| r.outcome.is_stable()).map(|r| &r.reference));
+                let mut e =
+                    execute(study, &scenes[i], reference.filter(|r| r.outcome.is_stable()).map(|r| &r.reference));
                 if let Some(r) = reference.filter(|r| !r.outcome.is_stable()) {
-                    e.warnings.push(format!("its reference run did not complete ({}), so no reference error", r.outcome.status()));
+                    e.warnings.push(format!(
+                        "its reference run did not complete ({}), so no reference error",
+                        r.outcome.status()
+                    ));
                 }
                 report(total, label(point, &e.outcome));
                 e

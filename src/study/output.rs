@@ -1,10 +1,10 @@
 //! Writing a study's results: `results.csv` (one row per run), `results.json` (everything,
 //! with the spec and the charts' fits), `groups.csv` (the bisections) and the charts.
 
+use super::StudyResults;
 use super::charts::draw_charts;
 use super::execute::RunRecord;
 use super::spec::value_text;
-use super::StudyResults;
 use isomorph_core::io::write_file_atomically;
 use isomorph_core::{CoreError, Result};
 use std::collections::BTreeSet;
@@ -98,7 +98,8 @@ pub fn write_results(results: &mut StudyResults, dir: &Path) -> Result<Vec<Strin
     std::fs::create_dir_all(dir).map_err(|e| CoreError::io(dir.display().to_string(), e))?;
     let mut files = Vec::new();
     results.charts = draw_charts(results, dir)?;
-    files.extend(results.spec.charts.iter().map(|c| dir.join(c.file()).display().to_string()));
+    files
+        .extend(results.charts.iter().filter(|c| c.skipped.is_none()).map(|c| dir.join(&c.file).display().to_string()));
     let csv = dir.join("results.csv");
     write_file_atomically(&csv, &runs_csv(results))?;
     files.push(csv.display().to_string());

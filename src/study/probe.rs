@@ -49,12 +49,16 @@ impl Pattern {
     }
 
     /// The pattern's wave vector, where it has one.
-    pub fn wave_vector<const D: usize>(&self, bx: &SimulationBox<D>, rows: impl Fn(usize) -> usize) -> Option<Vector<D>> {
+    pub fn wave_vector<const D: usize>(
+        &self,
+        bx: &SimulationBox<D>,
+        rows: impl Fn(usize) -> usize,
+    ) -> Option<Vector<D>> {
         match self {
             Pattern::Wave(n) => Some(Vector::<D>::from_fn(|a, _| 2.0 * PI * n[a] / bx.lengths()[a])),
-            Pattern::Row(axis) => Some(Vector::<D>::from_fn(|a, _| {
-                if a == *axis { PI * rows(a) as f64 / bx.lengths()[a] } else { 0.0 }
-            })),
+            Pattern::Row(axis) => {
+                Some(Vector::<D>::from_fn(|a, _| if a == *axis { PI * rows(a) as f64 / bx.lengths()[a] } else { 0.0 }))
+            }
             _ => None,
         }
     }
@@ -253,17 +257,24 @@ impl ProbeSpec {
         if let Some(Expected::Named(name)) = &self.expected
             && !EXPECTED_NAMES.contains(&name.as_str())
         {
-            return Err(CoreError::invalid("expected", format!("a number or one of {}, got {name:?}", EXPECTED_NAMES.join(", "))));
+            return Err(CoreError::invalid(
+                "expected",
+                format!("a number or one of {}, got {name:?}", EXPECTED_NAMES.join(", ")),
+            ));
         }
         if matches!(self.fit, Fit::Frequency | Fit::Envelope) && self.pattern == Pattern::Random {
-            return Err(CoreError::invalid("fit", "a wave or row pattern for a frequency (a random pattern has no wave vector)"));
+            return Err(CoreError::invalid(
+                "fit",
+                "a wave or row pattern for a frequency (a random pattern has no wave vector)",
+            ));
         }
         Ok(())
     }
 }
 
 /// The named predictions.
-pub const EXPECTED_NAMES: &[&str] = &["shear-decay", "sound-speed", "lattice-growth", "lattice-decay", "heat-sound-growth"];
+pub const EXPECTED_NAMES: &[&str] =
+    &["shear-decay", "sound-speed", "lattice-growth", "lattice-decay", "heat-sound-growth"];
 
 /// A probe attached to a run: its pattern values over the initial positions and the samples.
 #[derive(Clone, Debug)]
@@ -363,7 +374,9 @@ impl<const D: usize> Probe<D> {
                     .filter(|(_, a)| a.is_finite() && *a != 0.0 && in_window(*a))
                     .map(|(t, a)| (*t, a.abs().ln()))
                     .collect();
-                if self.spec.fit == Fit::Decay && self.spec.window.is_none() && self.samples.windows(2).any(|w| w[0].1 * w[1].1 < 0.0)
+                if self.spec.fit == Fit::Decay
+                    && self.spec.window.is_none()
+                    && self.samples.windows(2).any(|w| w[0].1 * w[1].1 < 0.0)
                 {
                     return Err(CoreError::invalid(
                         "probe",
@@ -394,7 +407,10 @@ impl<const D: usize> Probe<D> {
                     .map(|k| (s[k].0, s[k].1.abs().ln()))
                     .collect();
                 if peaks.len() < 3 {
-                    return Err(CoreError::invalid("probe", format!("at least 3 peaks of the oscillation, got {}", peaks.len())));
+                    return Err(CoreError::invalid(
+                        "probe",
+                        format!("at least 3 peaks of the oscillation, got {}", peaks.len()),
+                    ));
                 }
                 let (ts, ls): (Vec<f64>, Vec<f64>) = peaks.into_iter().unzip();
                 Ok((line_fit(&ts, &ls).0, Some(omega)))

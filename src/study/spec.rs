@@ -394,7 +394,7 @@ impl Study {
             }
         }
         if let Some(d) = spec.max_relative_energy_drift
-            && !(d > 0.0)
+            && d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
         {
             return Err(CoreError::invalid("max_relative_energy_drift", format!("a fraction > 0, got {d}")));
         }
@@ -430,7 +430,10 @@ impl Study {
                 ));
             }
             if files.contains(&file) {
-                return Err(CoreError::invalid(format!("charts[{k}].file"), format!("a name no other chart has, got {file:?}")));
+                return Err(CoreError::invalid(
+                    format!("charts[{k}].file"),
+                    format!("a name no other chart has, got {file:?}"),
+                ));
             }
             files.push(file);
         }

@@ -44,9 +44,8 @@ pub fn extreme_eigenvalues<const D: usize>(
     let root_mass: Vec<f64> = state.masses.iter().map(|m| m.sqrt()).collect();
     let delta = 1e-6 * scale;
     let mut apply = |u: &[f64]| -> Result<Vec<f64>> {
-        let largest = (0..n)
-            .map(|i| (0..D).map(|a| (u[i * D + a] / root_mass[i]).abs()).fold(0.0, f64::max))
-            .fold(0.0, f64::max);
+        let largest =
+            (0..n).map(|i| (0..D).map(|a| (u[i * D + a] / root_mass[i]).abs()).fold(0.0, f64::max)).fold(0.0, f64::max);
         if largest == 0.0 {
             return Ok(vec![0.0; dim]);
         }
@@ -127,7 +126,10 @@ pub fn extreme_eigenvalues<const D: usize>(
 pub fn symmetric_eigenvalues(mut a: Vec<Vec<f64>>) -> Vec<f64> {
     let n = a.len();
     for _sweep in 0..100 {
-        let off: f64 = (0..n).flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j))).map(|(i, j)| a[i][j] * a[i][j]).sum();
+        let off: f64 = (0..n)
+            .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
+            .map(|(i, j)| a[i][j] * a[i][j])
+            .sum();
         let scale: f64 = (0..n).map(|i| a[i][i] * a[i][i]).sum::<f64>().max(f64::MIN_POSITIVE);
         if off <= 1e-30 * scale {
             break;

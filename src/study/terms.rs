@@ -47,6 +47,17 @@ impl TermTimes {
         }
         self.other = (stepping - timed).max(0.0);
     }
+
+    /// `time by term: pair forces 81%, neighbour list 9%, other 10%`, or `None` if no term
+    /// was timed.
+    pub fn to_text(&self) -> Option<String> {
+        if self.terms.is_empty() || self.stepping <= 0.0 {
+            return None;
+        }
+        let mut parts: Vec<String> = self.terms.iter().map(|t| format!("{} {:.0}%", t.term, 100.0 * t.share)).collect();
+        parts.push(format!("other (integration, list upkeep, output) {:.0}%", 100.0 * self.other / self.stepping));
+        Some(format!("time by term: {}", parts.join(", ")))
+    }
 }
 
 fn addon_notices(core: Option<&CoreSpec>, gradient: Option<&GradientSpec>, out: &mut Vec<String>) {

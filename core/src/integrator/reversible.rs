@@ -203,7 +203,9 @@ impl<const D: usize> IntegerState<D> {
                 x[a] = moved.ok_or_else(|| CoreError::Unstable {
                     step: state.step,
                     time: state.time,
-                    reason: format!("particle {i} left the reversible integer grid; the time step is probably too large"),
+                    reason: format!(
+                        "particle {i} left the reversible integer grid; the time step is probably too large"
+                    ),
                 })?;
             }
         }
