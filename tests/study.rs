@@ -2,6 +2,9 @@
 //! charted; failing runs as data points; the bit-reversible leapfrog's exact return; and the
 //! integrator study's headline orders on a small grid.
 
+// A test reports a missing metric or a wrong outcome by panicking with what it found.
+#![allow(clippy::panic)]
+
 mod common;
 
 use isomorph::study::output::write_results;
