@@ -226,6 +226,9 @@ isomorph bench --engine spam --model eam,continuum,continuum-viscous,continuum-c
         #[arg(long)]
         json: bool,
     },
+    /// Speed against accuracy, and stability, over the product of axes varied on a scene.
+    #[command(long_about = isomorph::study::cli::LONG_ABOUT)]
+    Study(isomorph::study::cli::StudyArgs),
 }
 
 #[derive(Args, Debug)]
@@ -332,6 +335,9 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     first.temperature, last.temperature, first.pressure, last.pressure
                 );
                 println!("  {:.3} s, {:.3e} atom-steps/s", summary.seconds, summary.atom_steps_per_second);
+                if let Some(terms) = summary.time_seconds.to_text() {
+                    println!("  {terms}");
+                }
                 for stage in &summary.stages {
                     for w in &stage.warnings {
                         eprintln!("warning: {}: {w}", stage.name);
@@ -530,6 +536,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 println!("{}", serde_json::to_string_pretty(&results)?);
             }
         }
+        Command::Study(args) => isomorph::study::cli::execute(args)?,
     }
     Ok(())
 }
