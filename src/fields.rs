@@ -4,9 +4,11 @@
 
 use crate::plot::{plot_error, register_font};
 use isomorph_core::fields::{FieldGrid, smooth_fields};
+use isomorph_core::geometry::SimulationBox;
 use isomorph_core::io::{read_extxyz_frame_at, write_file_atomically};
 use isomorph_core::kernel::Lucy;
-use isomorph_core::{CoreError, Result};
+use isomorph_core::state::ParticleState;
+use isomorph_core::{CoreError, Result, Vector};
 use plotters::prelude::*;
 use serde::Serialize;
 use std::path::Path;
@@ -45,10 +47,7 @@ pub struct FieldsReport {
 
 /// `bx` widened along its non-periodic axes to hold every position: after an open
 /// stage particles can be anywhere, and the map should show them all.
-fn covering_box<const D: usize>(
-    bx: &isomorph_core::geometry::SimulationBox<D>,
-    positions: &[isomorph_core::Vector<D>],
-) -> Result<isomorph_core::geometry::SimulationBox<D>> {
+fn covering_box<const D: usize>(bx: &SimulationBox<D>, positions: &[Vector<D>]) -> Result<SimulationBox<D>> {
     let mut lower = *bx.lower();
     let mut upper = bx.upper();
     for a in (0..D).filter(|&a| !bx.is_periodic(a)) {
@@ -57,7 +56,7 @@ fn covering_box<const D: usize>(
             upper[a] = upper[a].max(x[a]);
         }
     }
-    isomorph_core::geometry::SimulationBox::new(lower, upper - lower, *bx.boundaries())
+    SimulationBox::new(lower, upper - lower, *bx.boundaries())
 }
 
 /// Computes the fields of frame `options.frame` of `trajectory` and writes
@@ -67,30 +66,7 @@ pub fn fields_command(trajectory: &Path, out_dir: &Path, options: &FieldsOptions
 }
 
 fn fields_d<const D: usize>(trajectory: &Path, out_dir: &Path, options: &FieldsOptions) -> Result<FieldsReport> {
-    let name = trajectory.display().to_string();
-    let (frame, count) = read_extxyz_frame_at::<D>(trajectory, options.frame, "--frame")?;
-    let k = if options.frame < 0 { count as i64 + options.frame } else { options.frame };
-    let k = usize::try_from(k)
-        .map_err(|_| CoreError::invalid("--frame", format!("a frame of {name}, got {}", options.frame)))?;
-    let bx = frame.simulation_box()?.ok_or_else(|| {
-        CoreError::invalid(
-            "trajectory",
-            format!("frames with a Lattice (box) in their header; frame {k} of {name} has none"),
-        )
-    })?;
-    let bx = covering_box(&bx, &frame.state.positions)?;
-    let counts: [usize; D] = match &options.grid {
-        Some(g) if g.len() != D => {
-            return Err(CoreError::invalid("--grid", format!("{D} node counts (one per axis), got {}", g.len())));
-        }
-        Some(g) => std::array::from_fn(|a| g[a]),
-        None => std::array::from_fn(|a| (bx.lengths()[a].round() as usize).max(1)),
-    };
-    let kernel = Lucy::new(D, options.h).map_err(|e| match e {
-        CoreError::Invalid { expected, .. } => CoreError::invalid("--h", expected),
-        other => other,
-    })?;
-    let grid = smooth_fields(&frame.state, &bx, &kernel, counts)?;
+    let (grid, k, count) = trajectory_fields::<D>(trajectory, options)?;
     let values = grid.field(&options.field)?;
     let finite = values.iter().copied().filter(|v| v.is_finite());
     let range = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
@@ -104,7 +80,52 @@ fn fields_d<const D: usize>(trajectory: &Path, out_dir: &Path, options: &FieldsO
         field_map(&grid, &options.field, &png, &title)?;
         files.push(png.display().to_string());
     }
-    Ok(FieldsReport { frame: k, frames: count, grid: counts.to_vec(), fields: grid.names.clone(), range, files })
+    Ok(FieldsReport { frame: k, frames: count, grid: grid.counts.to_vec(), fields: grid.names.clone(), range, files })
+}
+
+/// The fields of frame `options.frame` of `trajectory` (what `isomorph fields` writes), with
+/// the frame's index (0-based) and the number of frames in the file.
+pub fn trajectory_fields<const D: usize>(
+    trajectory: &Path,
+    options: &FieldsOptions,
+) -> Result<(FieldGrid<D>, usize, usize)> {
+    let name = trajectory.display().to_string();
+    let (frame, count) = read_extxyz_frame_at::<D>(trajectory, options.frame, "--frame")?;
+    let k = if options.frame < 0 { count as i64 + options.frame } else { options.frame };
+    let k = usize::try_from(k)
+        .map_err(|_| CoreError::invalid("--frame", format!("a frame of {name}, got {}", options.frame)))?;
+    let bx = frame.simulation_box()?.ok_or_else(|| {
+        CoreError::invalid(
+            "trajectory",
+            format!("frames with a Lattice (box) in their header; frame {k} of {name} has none"),
+        )
+    })?;
+    let grid = state_fields(&frame.state, &bx, options.h, options.grid.as_deref())?;
+    Ok((grid, k, count))
+}
+
+/// The smooth-particle fields of `state` with Lucy's kernel of smoothing length `h`, on a mesh
+/// of `grid` nodes per axis (default: one per unit length) over `bx`, widened along its open
+/// axes to hold every particle.
+pub fn state_fields<const D: usize>(
+    state: &ParticleState<D>,
+    bx: &SimulationBox<D>,
+    h: f64,
+    grid: Option<&[usize]>,
+) -> Result<FieldGrid<D>> {
+    let bx = covering_box(bx, &state.positions)?;
+    let counts: [usize; D] = match grid {
+        Some(g) if g.len() != D => {
+            return Err(CoreError::invalid("--grid", format!("{D} node counts (one per axis), got {}", g.len())));
+        }
+        Some(g) => std::array::from_fn(|a| g[a]),
+        None => std::array::from_fn(|a| (bx.lengths()[a].round() as usize).max(1)),
+    };
+    let kernel = Lucy::new(D, h).map_err(|e| match e {
+        CoreError::Invalid { expected, .. } => CoreError::invalid("--h", expected),
+        other => other,
+    })?;
+    smooth_fields(state, &bx, &kernel, counts)
 }
 
 /// A perceptually ordered blue-to-yellow colour map (viridis-like, five stops).

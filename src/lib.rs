@@ -7,7 +7,8 @@
 //! the core's one run loop: running a scene ([`run`]), the twin comparisons ([`compare`]),
 //! Lyapunov exponents ([`lyapunov`]), the benchmark ([`bench`]), the verification problems
 //! ([`verification`]), smooth fields of a trajectory ([`fields`]) and the LAMMPS deck
-//! ([`lammps`]). The `isomorph` binary (`src/main.rs`) only parses arguments and prints.
+//! ([`lammps`]); and a simulation stepped on demand, for the Python package ([`session`]).
+//! The `isomorph` binary (`src/main.rs`) only parses arguments and prints.
 
 pub use isomorph_core as core;
 pub use isomorph_md as md;
@@ -22,6 +23,7 @@ pub mod plot;
 pub mod registry;
 pub mod run;
 pub mod scenes;
+pub mod session;
 pub mod verification;
 
 /// Dispatches a const-generic function on a runtime dimension.
