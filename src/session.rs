@@ -199,11 +199,15 @@ impl<const D: usize> Session<D> {
         &self.sim.bx
     }
 
-    /// Replaces the state's positions (`N*D` numbers, particle after particle), checks the
-    /// result as a scene's initial state is checked, and restarts the integrator.
+    /// Replaces the state's positions (`N*D` numbers, particle after particle), wrapped into
+    /// the periodic box, checks the result as a scene's initial state is checked, and restarts
+    /// the integrator.
     pub fn set_positions(&mut self, flat: &[f64]) -> Result<()> {
         let mut positions = self.sim.state.positions.clone();
         unflatten_into(&mut positions, flat, "positions")?;
+        for x in &mut positions {
+            self.sim.bx.wrap(x);
+        }
         let mut state = self.sim.state.clone();
         state.positions = positions;
         self.replace_state(state)
@@ -234,8 +238,16 @@ impl<const D: usize> Session<D> {
         Ok(())
     }
 
+    /// Checks `state` as a scene's initial state is checked, with its positions wrapped into
+    /// the periodic box: between neighbour-list rebuilds the engine holds them unwrapped (up
+    /// to a skin outside), which is no error; the state keeps them as they are, so assigning
+    /// velocities changes no position bit.
     fn replace_state(&mut self, state: ParticleState<D>) -> Result<()> {
-        state.validate(&self.sim.bx)?;
+        let mut wrapped = state.clone();
+        for x in &mut wrapped.positions {
+            self.sim.bx.wrap(x);
+        }
+        wrapped.validate(&self.sim.bx)?;
         self.sim.state = state;
         self.sim.reset();
         Ok(())

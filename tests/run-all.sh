@@ -21,3 +21,12 @@ cargo test --workspace --doc
 
 echo "== 3/3 validation checks (LAMMPS) and the papers' quick reproductions"
 "$PY" -m pytest -q validation/test_validation.py validation/test_ovito.py papers/*/test_*.py
+
+# --- issue 14: the Python package (python/) and the tour (tour/) ---
+# install.sh builds the wheel with maturin in the workspace's target/ (release profile, the
+# crates already compiled for the binary above are reused) and installs it into the venv;
+# the tour's notebooks are executed and rendered to tour/_build/*.html.
+echo "== python package (build, pytest) and the tour"
+bash python/install.sh "$PY"
+"$PY" -m pytest -q python/tests/test_package.py
+"$PY" tour/build.py

@@ -13,7 +13,7 @@
 //!
 //! Arrays cross as bytes: a NumPy array made by `numpy.frombuffer` over a `bytes` copy of the
 //! Rust data (so it is read-only and owns its memory: a snapshot, never a view of the live
-//! state); arrays coming in are copied out of `numpy.ascontiguousarray(x, float64)`. No unsafe
+//! state); arrays coming in are copied out of `numpy.asarray(x, float64).tobytes()`. No unsafe
 //! code and no NumPy C API are needed.
 
 use isomorph::compare::{CompareOptions, compare_twins};
@@ -180,9 +180,11 @@ fn array<'py>(py: Python<'py>, values: &[f64], shape: &[usize]) -> PyResult<Boun
 /// The float64 contents of any array-like and its shape.
 fn floats_of(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, Vec<usize>)> {
     let numpy = py.import("numpy")?;
-    let contiguous = numpy.call_method1("ascontiguousarray", (obj, "float64"))?;
-    let shape: Vec<usize> = contiguous.getattr("shape")?.extract()?;
-    let bytes = contiguous.call_method0("tobytes")?;
+    // `asarray`, not `ascontiguousarray`: the latter makes a scalar a 1-element array, and a
+    // scalar argument should give scalar-shaped results. `tobytes` is row-major for any layout.
+    let values = numpy.call_method1("asarray", (obj, "float64"))?;
+    let shape: Vec<usize> = values.getattr("shape")?.extract()?;
+    let bytes = values.call_method0("tobytes")?;
     let bytes = bytes.cast::<PyBytes>()?.as_bytes();
     let values =
         bytes.chunks_exact(8).map(|c| f64::from_ne_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]])).collect();

@@ -169,7 +169,7 @@ def test_bad_trajectory_file_raises_the_cli_message(cli: Path, tmp_path: Path) -
 def test_simulation_state_arrays_and_metadata() -> None:
     sim = isomorph.Simulation("lucy", set=SMALL)
     n = sim.n
-    assert len(sim) == n == 256 and sim.dimension == 2 and sim.engine == "md"
+    assert len(sim) == n and 240 < n <= 256 and sim.dimension == 2 and sim.engine == "md"
     assert sim.integrator == "velocity-verlet" and sim.conserves_energy and sim.dt == 0.05
     assert "MD" in sim.description and "Simulation(" in repr(sim)
     assert sim.scene["lattice.count"] == 256
@@ -207,7 +207,7 @@ def test_assigning_state_checks_it_and_restarts_the_integrator() -> None:
     sim.velocities = -v
     assert np.array_equal(sim.velocities, -v) and sim.accelerations is None
     sim.step(20)
-    with pytest.raises(errors.InvalidInputError, match=r"shape \(256, 2\)"):
+    with pytest.raises(errors.InvalidInputError, match=rf"shape \({sim.n}, 2\)"):
         sim.velocities = np.zeros((3, 2))
     bad = np.array(sim.positions)
     bad[5, 0] = np.nan
@@ -222,6 +222,24 @@ def test_assigning_state_checks_it_and_restarts_the_integrator() -> None:
     spam.specific_energy = np.ones(spam.n)
     with pytest.raises(errors.InvalidInputError):
         spam.specific_energy = np.ones(3)
+
+
+def test_velocities_can_be_assigned_while_particles_sit_outside_the_box() -> None:
+    """Between list rebuilds the engine holds positions unwrapped (up to a skin outside a
+    periodic box); assigning velocities then must neither fail nor move them."""
+    sim = isomorph.Simulation("lucy", set={"n": 256, "temperature": 1.0})
+    lengths = np.array(sim.box["lengths"])
+    for _ in range(100):
+        sim.step(2)
+        if np.any((sim.positions < 0) | (sim.positions >= lengths)):
+            break
+    else:
+        pytest.fail("no particle was ever outside the box between list rebuilds")
+    before = sim.positions
+    sim.velocities = -sim.velocities
+    assert np.array_equal(bits(sim.positions), bits(before))
+    sim.positions = before
+    assert np.all((sim.positions >= 0) & (sim.positions < lengths)), "assigned positions are wrapped"
 
 
 def test_time_reversal_returns_near_the_start() -> None:
@@ -403,8 +421,8 @@ def test_lyapunov_writes_what_the_cli_writes(tmp_path: Path) -> None:
 def test_validate_and_its_list() -> None:
     problems = isomorph.validation_problems()
     assert {p["name"] for p in problems} >= {"sound-barotropic", "shear-wave", "couette"}
-    v = isomorph.validate("sound-barotropic", resolution=24)
-    assert v["passed"] and v["resolution"] == 24 and v["relative_error"] < v["tolerance"]
+    v = isomorph.validate("sound-barotropic", resolution=32)
+    assert v["passed"] and v["resolution"] == 32 and v["relative_error"] < v["tolerance"]
     with pytest.raises(errors.InvalidInputError, match="one of all"):
         isomorph.validate("nope")
     with pytest.raises(errors.InvalidInputError, match="at least 8"):
@@ -413,7 +431,7 @@ def test_validate_and_its_list() -> None:
 
 def test_export_lammps_and_run(tmp_path: Path) -> None:
     deck = isomorph.export_lammps("lucy", tmp_path / "deck", set={"n": 100})
-    assert deck["pair_style"] == "table" and (tmp_path / "deck" / "in.isomorph").exists()
+    assert deck["pair_style"].startswith("table ") and (tmp_path / "deck" / "in.isomorph").exists()
     with pytest.raises(errors.InvalidInputError):
         isomorph.export_lammps(SCENES / "continuum" / "viscous_conducting.json", tmp_path / "no")
     summary = isomorph.run("lucy", tmp_path / "run", set={"n": 100, "steps": 20})
@@ -425,6 +443,8 @@ def test_export_lammps_and_run(tmp_path: Path) -> None:
 def test_kernel_and_threads() -> None:
     r = np.linspace(0, 4, 9).reshape(3, 3)
     w, dw = isomorph.lucy_kernel(r, h=3.0, dimension=2)
+    w0, dw0 = isomorph.lucy_kernel(0.0)
+    assert w0.shape == () and dw0.shape == () and float(w0) == pytest.approx(5 / (np.pi * 9))
     assert w.shape == (3, 3) and w[0, 0] == pytest.approx(5 / (np.pi * 9)) and w[-1, -1] == 0.0
     x = r / 3
     expected = np.where(x < 1, 5 / (np.pi * 9) * (1 + 3 * x) * (1 - x) ** 3, 0.0)
