@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -27,6 +28,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+# Run as a script, python/ is sys.path[0], and its isomorph/ (the sources, without the compiled
+# extension) would shadow the installed package.
+sys.path = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
 
 PY_LOOP = r"""
 import json, sys, time
@@ -36,30 +40,37 @@ if threads:
     isomorph.set_threads(threads)
 t0 = time.perf_counter()
 sim = isomorph.Simulation(scene_file)
-t1 = time.perf_counter()
+t1, c1 = time.perf_counter(), time.process_time()
 for _ in range(steps // chunk):
     sim.step(chunk)
-t2 = time.perf_counter()
-print(json.dumps({"setup": t1 - t0, "stepping": t2 - t1, "total": sim.thermo["total"], "step": sim.step_count}))
+t2, c2 = time.perf_counter(), time.process_time()
+print(json.dumps({"setup": t1 - t0, "stepping": t2 - t1, "stepping_cpu": c2 - c1, "total": sim.thermo["total"],
+                  "step": sim.step_count}))
 """
+
+
+def child_cpu() -> float:
+    """User + system CPU seconds of the finished children so far."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def run_cli(binary: Path, scene_file: Path, out: Path, threads: int) -> dict:
     cmd = [str(binary)] + (["--threads", str(threads)] if threads else []) + ["run", str(scene_file), "--out", str(out), "--json"]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), child_cpu()
     r = subprocess.run(cmd, capture_output=True, text=True, check=True)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, child_cpu() - c0
     summary = json.loads(r.stdout)
-    return {"stepping": summary["seconds"], "wall": wall, "total": summary["thermo"][-1]["total"]}
+    return {"stepping": summary["seconds"], "wall": wall, "cpu": cpu, "total": summary["thermo"][-1]["total"]}
 
 
 def run_python(scene_file: Path, steps: int, chunk: int, threads: int) -> dict:
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), child_cpu()
     r = subprocess.run([sys.executable, "-c", PY_LOOP, str(scene_file), str(steps), str(chunk), str(threads)],
                        capture_output=True, text=True, check=True)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, child_cpu() - c0
     out = json.loads(r.stdout)
-    out["wall"] = wall
+    out["wall"], out["cpu"] = wall, cpu
     return out
 
 
@@ -92,10 +103,12 @@ def main() -> None:
             if row["cli"]["total"] != row["python"]["total"]:
                 raise SystemExit(f"round {k}: the final energies differ: {row['cli']['total']} vs {row['python']['total']}")
             row["ratio"] = row["python"]["stepping"] / row["cli"]["stepping"]
+            row["cpu_ratio"] = row["python"]["cpu"] / row["cli"]["cpu"]
             rows.append(row)
             print(f"round {k} ({' then '.join(order)}): isomorph run {row['cli']['stepping']:.3f} s stepping "
-                  f"({row['cli']['wall']:.3f} s process), Python loop {row['python']['stepping']:.3f} s "
-                  f"({row['python']['wall']:.3f} s process), ratio {row['ratio']:.4f}", flush=True)
+                  f"({row['cli']['wall']:.3f} s process, {row['cli']['cpu']:.3f} s CPU), Python loop "
+                  f"{row['python']['stepping']:.3f} s ({row['python']['wall']:.3f} s process, {row['python']['cpu']:.3f} s "
+                  f"CPU), ratio {row['ratio']:.4f} (CPU {row['cpu_ratio']:.4f})", flush=True)
     ratios = [r["ratio"] for r in rows]
     cli = [r["cli"]["stepping"] for r in rows]
     py = [r["python"]["stepping"] for r in rows]
@@ -107,12 +120,18 @@ def main() -> None:
         "python_seconds": {"median": statistics.median(py), "min": min(py), "max": max(py)},
         "ratio": {"median": statistics.median(ratios), "min": min(ratios), "max": max(ratios),
                   "of_best": min(py) / min(cli)},
+        # whole-process CPU time (the Python side's includes the interpreter and numpy import):
+        # less sensitive than wall time to a loaded machine with --threads 1
+        "cpu_seconds": {"cli_best": min(r["cli"]["cpu"] for r in rows), "python_best": min(r["python"]["cpu"] for r in rows)},
+        "cpu_ratio": {"median": statistics.median(r["cpu_ratio"] for r in rows),
+                      "of_best": min(r["python"]["cpu"] for r in rows) / min(r["cli"]["cpu"] for r in rows)},
         "cli_matoms_per_s_best": atom_steps / min(cli) / 1e6,
         "python_matoms_per_s_best": atom_steps / min(py) / 1e6,
     }
     print(json.dumps(result, indent=2) if args.json else
           f"median ratio Python/CLI {result['ratio']['median']:.4f} (spread {result['ratio']['min']:.4f}-"
-          f"{result['ratio']['max']:.4f}; best against best {result['ratio']['of_best']:.4f}); best "
+          f"{result['ratio']['max']:.4f}; best against best {result['ratio']['of_best']:.4f}; CPU time best against "
+          f"best {result['cpu_ratio']['of_best']:.4f}, median {result['cpu_ratio']['median']:.4f}); best "
           f"{result['cli_matoms_per_s_best']:.2f} vs {result['python_matoms_per_s_best']:.2f} M atom-steps/s")
 
 

@@ -76,10 +76,10 @@ offset = h_spam["total"] - h_md["total"]
 fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
 a.plot(h_md["time"], h_md["total"], label="MD: kinetic + pair potential")
 a.plot(h_spam["time"], h_spam["total"] - expected_offset, "--", label=r"SPAM: kinetic + internal $-\ \sum m^2 w(0)/2$")
-a.set(xlabel="time", ylabel="total energy", title="the two energies, offset removed")
+a.set(xlabel="time (units of h/c0)", ylabel="total energy", title="the two energies, offset removed")
 a.legend(fontsize=8)
 b.plot(h_md["time"], offset / expected_offset - 1, "o-")
-b.set(xlabel="time", ylabel=r"$(E_{SPAM}-E_{MD})\,/\,(\sum m^2 w(0)/2) - 1$", title="the offset is constant")
+b.set(xlabel="time (units of h/c0)", ylabel=r"$(E_{SPAM}-E_{MD})\,/\,(\sum m^2 w(0)/2) - 1$", title="the offset is constant")
 plt.tight_layout()
 plt.show()
 print(f"offset {offset[-1]:.12g}, predicted {expected_offset:.12g}")
@@ -89,7 +89,7 @@ print(f"offset {offset[-1]:.12g}, predicted {expected_offset:.12g}")
 # `--json` prints.
 
 # %%
-report = isomorph.compare(scene=scene.set("steps", 200))
+report = isomorph.compare("lucy", scene=scene.set("steps", 200))
 print({k: report[k] for k in ("identical_steps", "steps", "energy_offset", "energy_offset_expected",
                               "force_max_relative_difference_t0")})
 

@@ -79,17 +79,16 @@ print("largest difference from the engine's density:", np.max(np.abs(ours["rho"]
 hs = [1.5, 2.0, 3.0, 6.0]
 fields = {h: mesh_fields(sim, h) for h in hs}
 fig, axes = plt.subplots(3, len(hs), figsize=(3.2 * len(hs), 8.4), constrained_layout=True)
-for col, h in enumerate(hs):
-    f = fields[h]
-    for row, (name, label, lim) in enumerate([("rho", "density", (0.6, 1.4)), ("ux", "u_x", (-0.45, 0.45)),
-                                               ("kT", "kT", (0.0, 0.2))]):
+rows_spec = [("rho", "density (mass / area)", (0.6, 1.4)), ("ux", "u_x (velocity)", (-0.45, 0.45)),
+             ("kT", "kT (energy, k = 1)", (0.0, 0.2))]
+for row, (name, label, lim) in enumerate(rows_spec):
+    for col, h in enumerate(hs):
         ax = axes[row, col]
-        im = ax.imshow(f[name], origin="lower", extent=(0, L[0], 0, L[1]), vmin=lim[0], vmax=lim[1],
+        im = ax.imshow(fields[h][name], origin="lower", extent=(0, L[0], 0, L[1]), vmin=lim[0], vmax=lim[1],
                        cmap="coolwarm" if name == "ux" else "viridis")
-        ax.set_title(f"{label}, h = {h}", fontsize=9)
-        ax.set_xlabel("x")
-        ax.set_ylabel("y")
-    fig.colorbar(im, ax=axes[2, col], shrink=0.8)
+        ax.set_title(f"{name}, h = {h}", fontsize=9)
+        ax.set(xlabel="x (lattice units)", ylabel="y")
+    fig.colorbar(im, ax=axes[row, :], shrink=0.9, label=label)
 fig.suptitle("mesh averages of one MD state against the averaging length h")
 plt.show()
 

@@ -123,7 +123,7 @@ def round_trip(steps):
     return error, entropies(s)[0] - s0[0], s
 
 
-trips = [50, 100, 200, 400, 800, 1200]
+trips = [200, 1000, 2000, 3200]
 results = [round_trip(n) for n in trips]
 errors = np.array([r[0] for r in results])
 back_entropy = np.array([r[1] for r in results])
@@ -147,7 +147,8 @@ plt.show()
 # The equations are reversible and the integrator nearly so, but the entropy rises to about
 # $\ln 4$ and stays: almost every microstate of the expanded gas leads forward to more
 # expanded gas, and the rare ones that lead back into the corner must be hit with a precision
-# that chaos (round-off growing exponentially) destroys within a few hundred steps.
+# that chaos (round-off growing exponentially) destroys: here an excursion of 2000 steps
+# still comes back, one of 3200 steps (t = 160) no longer does.
 # Irreversibility is a statement about coarse-grained states and unstable trajectories, not
 # about the equations.
 
@@ -155,5 +156,5 @@ plt.show()
 assert np.all(np.abs(s0 - np.log(L.prod() / 4)) < 0.01), (s0, np.log(L.prod() / 4))
 assert np.all(np.abs(gain - expected) < 0.06), (gain, expected)
 assert errors[0] < 1e-8 and abs(back_entropy[0]) < 1e-3, (errors[0], back_entropy[0])
-assert errors[-1] > 1e3 * errors[0], errors
+assert errors[-1] > 1.0 and back_entropy[-1] > 0.5 * np.log(4), (errors, back_entropy)
 assert np.all(np.diff(np.log10(np.maximum(errors, 1e-17)))[1:] > -1), errors

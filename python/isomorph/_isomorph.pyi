@@ -111,7 +111,9 @@ class Simulation:
     def positions(self) -> Floats:
         """``(N, D)``, as the engine holds them (unwrapped between neighbour-list rebuilds)."""
     @positions.setter
-    def positions(self, value: npt.ArrayLike) -> None: ...
+    def positions(self, value: npt.ArrayLike) -> None:
+        """Replaces the positions (wrapped into the periodic box, then checked as a scene's
+        initial state is); restarts the integrator."""
     def wrapped_positions(self) -> Floats:
         """``(N, D)``, wrapped into the periodic box (as the extended-XYZ frame has them)."""
     @property
@@ -228,7 +230,8 @@ def read_extxyz(path: PathLike, dimension: int = 2) -> list[dict[str, Any]]:
     """Every frame: ``positions``, ``velocities``, ``masses``, ``density``,
     ``specific_energy``, ``time``, ``step``, ``box``."""
 def lucy_kernel(r: npt.ArrayLike, h: float = 3.0, dimension: int = 2) -> tuple[Floats, Floats]:
-    """``w(r)`` and ``dw/dr`` of Lucy's weight function, in ``r``'s shape."""
+    """``w(r)`` and ``dw/dr`` of Lucy's weight function, in ``r``'s shape (a scalar gives
+    0-d arrays)."""
 def set_threads(n: int) -> None:
     """Worker threads (``--threads``); only before the first parallel work."""
 def threads() -> int: ...

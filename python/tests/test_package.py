@@ -227,10 +227,12 @@ def test_assigning_state_checks_it_and_restarts_the_integrator() -> None:
 def test_velocities_can_be_assigned_while_particles_sit_outside_the_box() -> None:
     """Between list rebuilds the engine holds positions unwrapped (up to a skin outside a
     periodic box); assigning velocities then must neither fail nor move them."""
-    sim = isomorph.Simulation("lucy", set={"n": 256, "temperature": 1.0})
+    a = np.sqrt(2 / np.sqrt(3))  # a 20 x 20 block expanding into a box twice its size (a list, not all pairs)
+    box = {"lower": [0.0, 0.0], "lengths": [40 * a, 20 * a * np.sqrt(3)]}
+    sim = isomorph.Simulation("lucy", set={"lattice.cells": [20, 20], "box": box, "temperature": 0.0})
     lengths = np.array(sim.box["lengths"])
-    for _ in range(100):
-        sim.step(2)
+    for _ in range(200):
+        sim.step(1)
         if np.any((sim.positions < 0) | (sim.positions >= lengths)):
             break
     else:
