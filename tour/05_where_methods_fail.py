@@ -51,7 +51,7 @@ ax.loglog(np.array(dts)[ok], drift[ok], "o-", label="run completed (t = 80)")
 ax.loglog(np.array(dts)[~ok], drift[~ok], "rx", ms=10, label="stopped: drift above 5 %")
 ax.loglog(dts[:4], drift[1] * (np.array(dts[:4]) / dts[1]) ** 2, "k--", label=r"$\propto dt^2$")
 ax.set(xlabel="time step dt (h/c0 units, h = 3)", ylabel="max relative energy drift",
-       title="Lucy fluid, N = 256, kT = 0.3: velocity Verlet")
+       title=f"Lucy fluid, N = {sim.n}, kT = 0.3: velocity Verlet")
 ax.legend(fontsize=8)
 plt.show()
 

@@ -10,8 +10,8 @@ on demand with their state as NumPy arrays, and the commands as functions return
 200
 >>> sim = isomorph.Simulation("lucy", engine="spam", set={"n": 400})
 >>> sim.step(100)["total"]  # doctest: +SKIP
->>> sim.positions.shape
-(400, 2)
+>>> sim.positions.shape  # the triangular lattice nearest 400 particles
+(396, 2)
 
 Scenes (:class:`Scene`) are immutable and validated like scene files; ``Scene.set`` and
 ``Scene.with_overrides`` follow the rules of ``--set KEY=VALUE``. A :class:`Simulation` is
