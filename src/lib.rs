@@ -7,7 +7,9 @@
 //! the core's one run loop: running a scene ([`run`]), the twin comparisons ([`compare`]),
 //! Lyapunov exponents ([`lyapunov`]), the benchmark ([`bench`]), the verification problems
 //! ([`verification`]), smooth fields of a trajectory ([`fields`]), the LAMMPS deck
-//! ([`lammps`]) and studies of speed, accuracy and stability over many runs ([`study`]). The `isomorph` binary (`src/main.rs`) only parses arguments and prints.
+//! ([`lammps`]), studies of speed, accuracy and stability over many runs ([`study`]), and a
+//! simulation stepped on demand, for the Python package ([`session`]). The `isomorph` binary
+//! (`src/main.rs`) only parses arguments and prints.
 
 pub use isomorph_core as core;
 pub use isomorph_md as md;
@@ -22,6 +24,7 @@ pub mod plot;
 pub mod registry;
 pub mod run;
 pub mod scenes;
+pub mod session;
 pub mod study;
 pub mod verification;
 
