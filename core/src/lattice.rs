@@ -44,6 +44,12 @@ impl<const D: usize> Lattice<D> {
         if let Some(a) = cells.iter().position(|&c| c == 0) {
             return Err(CoreError::invalid(format!("lattice.cells[{a}]"), "at least 1 site per axis, got 0"));
         }
+        if checked_site_count(&cells).is_none() {
+            return Err(CoreError::invalid(
+                "lattice.cells",
+                format!("a lattice of at most {} sites, got {cells:?} (their product overflows)", usize::MAX),
+            ));
+        }
         if kind == LatticeKind::Triangular && cells[1] % 2 == 1 {
             return Err(CoreError::invalid(
                 "lattice.cells[1]",
@@ -96,9 +102,9 @@ impl<const D: usize> Lattice<D> {
         })
     }
 
-    /// Number of sites.
+    /// Number of sites (their product fits a usize: [`Lattice::new`] checks it).
     pub fn len(&self) -> usize {
-        self.cells.iter().product()
+        checked_site_count(&self.cells).unwrap_or(usize::MAX)
     }
 
     /// Whether the lattice has no sites (never, once validated).
@@ -134,6 +140,11 @@ impl<const D: usize> Lattice<D> {
     }
 }
 
+/// The number of sites of a block of `cells` per axis, `None` where the product overflows.
+pub fn checked_site_count(cells: &[usize]) -> Option<usize> {
+    cells.iter().try_fold(1usize, |n, &c| n.checked_mul(c))
+}
+
 /// Seeded Gaussian velocities at kinetic temperature `temperature` (k = 1, `D` degrees of
 /// freedom per particle), with zero total momentum and rescaled so the temperature is
 /// exactly the one asked for.
@@ -159,6 +170,19 @@ pub fn thermal_velocities<const D: usize>(masses: &[f64], temperature: f64, seed
     let scale = (temperature / measured).sqrt();
     for vi in &mut v {
         *vi *= scale;
+    }
+    // A temperature near the largest double overflows m v^2 (and the rescaling would then
+    // silently give zero velocities): refuse it rather than run nonsense.
+    let finite = measured.is_finite()
+        && scale.is_finite()
+        && v.iter().zip(masses).all(|(v, m)| v.iter().all(|c| c.is_finite()) && (m * v.norm_squared()).is_finite());
+    if !finite {
+        return Err(CoreError::invalid(
+            "temperature",
+            format!(
+                "a temperature whose kinetic energy a double can hold for these {n} particles, got {temperature:e} (their sum of m v^2 overflows)"
+            ),
+        ));
     }
     Ok(v)
 }

@@ -63,8 +63,17 @@ impl<const D: usize> ParticleState<D> {
             return Err(CoreError::invalid("n", "at least one particle, got 0"));
         }
         for (i, m) in self.masses.iter().enumerate() {
-            if !(m.is_finite() && *m > 0.0) {
-                return Err(CoreError::invalid(format!("mass of particle {i}"), format!("a finite mass > 0, got {m}")));
+            if !(m.is_finite() && *m >= f64::MIN_POSITIVE) {
+                let why = if *m > 0.0 { " (below the smallest normal double 2.2e-308, where 1/m overflows)" } else { "" };
+                return Err(CoreError::invalid(
+                    format!("mass of particle {i}"),
+                    format!("a finite mass > 0, got {m:?}{why}"),
+                ));
+            }
+        }
+        for (name, values) in [("density", &self.density), ("specific energy", &self.specific_energy)] {
+            if let Some((i, x)) = values.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+                return Err(CoreError::invalid(format!("{name} of particle {i}"), format!("a finite number, got {x}")));
             }
         }
         for (i, (x, v)) in self.positions.iter().zip(&self.velocities).enumerate() {
@@ -78,6 +87,17 @@ impl<const D: usize> ParticleState<D> {
                 return Err(CoreError::invalid(
                     format!("velocity of particle {i}"),
                     format!("finite components, got {:?}", v.as_slice()),
+                ));
+            }
+            let kinetic = 0.5 * self.masses[i] * v.norm_squared();
+            if !kinetic.is_finite() {
+                return Err(CoreError::invalid(
+                    format!("velocity of particle {i}"),
+                    format!(
+                        "a speed whose kinetic energy m v^2/2 a double can hold, got {:?} (m = {})",
+                        v.as_slice(),
+                        self.masses[i]
+                    ),
                 ));
             }
             if !bx.contains(x) {

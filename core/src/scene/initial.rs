@@ -1,7 +1,7 @@
 //! The initial state and box a scene describes: a lattice (with seeded jitter and thermal
 //! velocities) or the first frame of an extended-XYZ file.
 
-use super::Scene;
+use super::{Scene, VelocitySource};
 use crate::error::{CoreError, Result};
 use crate::geometry::{Boundary, SimulationBox};
 use crate::io::read_extxyz;
@@ -90,15 +90,72 @@ impl Scene {
                     }
                 },
             };
+            if frame.has_velocities && self.temperature.is_some() && self.velocities.is_none() {
+                return Err(CoreError::invalid(
+                    "velocities",
+                    format!(
+                        "\"from-file\" or \"thermal\": {} has velocities and the scene a `temperature`; say whether to keep the file's (`\"velocities\": \"from-file\"`, without `temperature`) or to draw new ones at the temperature (`\"velocities\": \"thermal\"`)",
+                        path.display()
+                    ),
+                ));
+            }
             state.time = 0.0;
             state.step = 0;
             (state, bx)
         };
-        if let Some(t) = self.temperature {
+        if let Some(t) = self.temperature
+            && self.velocities != Some(VelocitySource::FromFile)
+        {
             state.velocities = thermal_velocities::<D>(&state.masses, t, self.seed)?;
         }
         state.validate(&bx)?;
+        self.check_speeds(&state)?;
         Ok((state, bx))
+    }
+
+    /// The notice a run prints when the scene replaces an `initial_state` file's velocities.
+    pub fn velocity_notice(&self) -> Option<String> {
+        let file = self.initial_state.as_deref()?;
+        let t = self.temperature?;
+        (self.velocities == Some(VelocitySource::Thermal)).then(|| {
+            format!(
+                "velocities of {file} replaced by thermal ones at temperature {t} (seed {}), as `\"velocities\": \"thermal\"` asks",
+                self.seed
+            )
+        })
+    }
+
+    /// Refuses initial speeds that carry a particle across the whole interaction range in one
+    /// step: the run would be meaningless from the first step, and the cause is an input.
+    fn check_speeds<const D: usize>(&self, state: &ParticleState<D>) -> Result<()> {
+        let Some(range) = self.model.h() else { return Ok(()) };
+        let Some((i, speed)) = state
+            .velocities
+            .iter()
+            .map(|v| v.norm())
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+        else {
+            return Ok(());
+        };
+        let step = speed * self.dt;
+        if step <= range {
+            return Ok(());
+        }
+        let (velocity_field, source) = match (self.temperature, self.velocities) {
+            (Some(t), v) if v != Some(VelocitySource::FromFile) => ("temperature", format!("drawn at temperature {t:?}")),
+            _ => ("initial_state", format!("of {}", self.initial_state.as_deref().unwrap_or("the initial state"))),
+        };
+        // Which input is wrong: a particle that crosses the range in under a thousandth of a
+        // time unit is absurdly fast in any units a scene uses; otherwise dt is too long.
+        let field = if speed > 1e3 * range { velocity_field } else { "dt" };
+        Err(CoreError::invalid(
+            field,
+            format!(
+                "a time step and initial speeds that move a particle less than the interaction range h = {range:?} per step; the velocities {source} reach {speed:.4e} (particle {i}), which moves it {step:.4e} per step of dt = {:?}: lower dt, or the speeds",
+                self.dt
+            ),
+        ))
     }
 
     /// The masses of `n` particles: `species_masses` in turn, or `mass` for all.

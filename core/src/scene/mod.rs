@@ -12,11 +12,15 @@
 //! - [`initial`]: the initial state and box a scene describes.
 
 pub mod initial;
+pub mod limits;
 pub mod overrides;
 pub mod stages;
+pub mod strict;
 
+pub use limits::{MemoryEstimate, machine_memory_bytes};
 pub use overrides::{OVERRIDE_ALIASES, apply_override, merge_patch};
-pub use stages::{Stage, StageSpec};
+pub use stages::{MAX_STAGES, Stage, StageSpec};
+pub use strict::{humanize, parse_strict};
 
 use crate::error::{CoreError, Result};
 use crate::geometry::Boundary;
@@ -150,6 +154,16 @@ fn default_integrator() -> IntegratorKind {
     IntegratorKind::VelocityVerlet
 }
 
+/// Where a scene's initial velocities come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VelocitySource {
+    /// The `initial_state` file's velocities (zero where the file has none).
+    FromFile,
+    /// Seeded Gaussian velocities at `temperature` (replacing a file's).
+    Thermal,
+}
+
 /// A scene.
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -184,10 +198,20 @@ pub struct Scene {
     /// without masses.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub species_masses: Option<Vec<f64>>,
-    /// Initial kinetic temperature (seeded Gaussian velocities, zero total momentum). For
-    /// a file with velocities, setting it replaces them.
+    /// Initial kinetic temperature (seeded Gaussian velocities, zero total momentum). With an
+    /// `initial_state` file it needs `velocities: "thermal"`, which replaces the file's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub temperature: Option<f64>,
+    /// Where the initial velocities come from: `from-file` (an `initial_state`'s, the default
+    /// there) or `thermal` (drawn at `temperature`, the default for a lattice). A scene with
+    /// both an `initial_state` and a `temperature` must say which, so that a file's velocities
+    /// are never replaced without the scene saying so.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocities: Option<VelocitySource>,
+    /// The memory a run may need, in GiB (default: this machine's memory, from /proc/meminfo).
+    /// A scene whose estimated need exceeds it is refused before anything is allocated.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub memory_limit_gib: Option<f64>,
     /// Seed for the velocities.
     #[serde(default)]
     pub seed: u64,
@@ -231,9 +255,7 @@ fn deserialize_model<'de, D: Deserializer<'de>>(deserializer: D) -> std::result:
 impl Scene {
     /// Parses scene JSON; `name` appears in errors.
     pub fn from_json(text: &str, name: &str) -> Result<Self> {
-        let value: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| CoreError::parse(name, Some(e.line()), e.to_string()))?;
-        Self::from_value(value, name)
+        Self::from_value(parse_strict(text, name)?, name)
     }
 
     /// Builds a scene from a JSON value (after overrides), validating it, its model, and each
@@ -249,26 +271,47 @@ impl Scene {
         // Stages first, one by one, so that an error names the stage it is in.
         let mut specs = None;
         if let Some(stages) = value.get("stages") {
-            let list = stages
-                .as_array()
-                .ok_or_else(|| CoreError::invalid("stages", format!("a list of stages, got {stages}")))?;
+            let list = stages.as_array().ok_or_else(|| {
+                CoreError::invalid("stages", format!("a list of stages [...], got {}", json_kind(stages)))
+            })?;
+            if list.is_empty() {
+                return Err(CoreError::invalid(
+                    "stages",
+                    "at least one stage, got an empty list (leave `stages` out for a scene of one stage)",
+                ));
+            }
+            if list.len() > MAX_STAGES {
+                return Err(CoreError::invalid("stages", format!("at most {MAX_STAGES} stages, got {}", list.len())));
+            }
             let mut parsed = Vec::with_capacity(list.len());
             for (k, stage) in list.iter().enumerate() {
-                let spec: StageSpec = serde_json::from_value(stage.clone())
-                    .map_err(|e| CoreError::invalid(format!("stages[{k}]"), format!("a stage ({e})")))?;
+                let spec: StageSpec = typed(stage.clone(), &format!("stages[{k}]"))?;
                 parsed.push(spec);
             }
             specs = Some(parsed);
         }
-        let stages_total =
-            specs.as_ref().map(|s: &Vec<StageSpec>| s.iter().fold(0u64, |t, s| t.saturating_add(s.steps)));
+        let mut stages_total = None;
+        if let Some(list) = &specs {
+            let mut total = 0u64;
+            for (k, s) in list.iter().enumerate() {
+                total = total.checked_add(s.steps).ok_or_else(|| {
+                    CoreError::invalid(
+                        format!("stages[{k}].steps"),
+                        format!("stage steps that add up to at most {} in all", u64::MAX),
+                    )
+                })?;
+            }
+            stages_total = Some(total);
+        }
         let given_steps = value.get("steps").and_then(serde_json::Value::as_u64);
         if value.get("steps").is_none() && stages_total.is_none() {
             return Err(CoreError::invalid("steps", "the number of steps (or a list of `stages`), found neither"));
         }
         let model_json = value.get("model").cloned().unwrap_or(serde_json::Value::Null);
-        let mut scene: Scene =
-            serde_json::from_value(value).map_err(|e| CoreError::parse(name, None, e.to_string()))?;
+        let mut scene: Scene = typed(value, "").map_err(|e| match e {
+            CoreError::Parse { message, .. } => CoreError::parse(name, None, message),
+            other => other,
+        })?;
         if let Some(total) = stages_total {
             if let Some(given) = given_steps
                 && given != total
@@ -283,9 +326,11 @@ impl Scene {
         scene.validate()?;
         if scene.stages.is_empty() {
             scene.model.validate(scene.dimension)?;
+            limits::check_kernel(&scene.model, scene.dimension, "model.h")?;
         } else {
             scene.stage_models = stages::stage_models(&scene, &model_json)?;
         }
+        scene.check_memory()?;
         Ok(scene)
     }
 
@@ -321,7 +366,7 @@ impl Scene {
                 item.split_once('=').ok_or_else(|| CoreError::invalid("--set", format!("KEY=VALUE, got {item:?}")))?;
             apply_override(&mut value, key.trim(), raw.trim())?;
         }
-        let mut scene = Self::from_value(value, "--set")?;
+        let mut scene = Self::from_value(value, "--set").map_err(|e| name_override(e, overrides))?;
         scene.base_dir.clone_from(&self.base_dir);
         Ok(scene)
     }
@@ -334,21 +379,42 @@ impl Scene {
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return Err(CoreError::invalid("dt", format!("a finite time step > 0, got {}", self.dt)));
         }
-        if !(self.mass.is_finite() && self.mass > 0.0) {
-            return Err(CoreError::invalid("mass", format!("a finite mass > 0, got {}", self.mass)));
-        }
+        check_mass("mass", self.mass)?;
         if let Some(list) = &self.species_masses {
             if list.is_empty() {
                 return Err(CoreError::invalid("species_masses", "at least one mass, got an empty list"));
             }
-            if let Some((k, m)) = list.iter().enumerate().find(|(_, m)| !(m.is_finite() && **m > 0.0)) {
-                return Err(CoreError::invalid(format!("species_masses[{k}]"), format!("a finite mass > 0, got {m}")));
+            for (k, &m) in list.iter().enumerate() {
+                check_mass(&format!("species_masses[{k}]"), m)?;
             }
         }
         if let Some(t) = self.temperature
             && !(t.is_finite() && t >= 0.0)
         {
             return Err(CoreError::invalid("temperature", format!("a finite temperature >= 0, got {t}")));
+        }
+        match (self.velocities, self.lattice.is_some(), self.temperature.is_some()) {
+            (Some(VelocitySource::FromFile), true, _) => {
+                return Err(CoreError::invalid(
+                    "velocities",
+                    "`thermal` (or no `velocities`) for a lattice scene: `from-file` needs an `initial_state` file",
+                ));
+            }
+            (Some(VelocitySource::FromFile), false, true) => {
+                return Err(CoreError::invalid(
+                    "temperature",
+                    "no `temperature` with `velocities: from-file` (the file's velocities are kept); remove one of them",
+                ));
+            }
+            (Some(VelocitySource::Thermal), _, false) => {
+                return Err(CoreError::invalid("velocities", "a `temperature` to draw `thermal` velocities at"));
+            }
+            _ => {}
+        }
+        if let Some(limit) = self.memory_limit_gib
+            && !(limit.is_finite() && limit > 0.0)
+        {
+            return Err(CoreError::invalid("memory_limit_gib", format!("a finite number of GiB > 0, got {limit}")));
         }
         match (&self.lattice, &self.initial_state) {
             (None, None) => {
@@ -372,6 +438,17 @@ impl Scene {
                     ));
                 }
                 (None, Some(0)) => return Err(CoreError::invalid("n", "at least one particle (lattice.count), got 0")),
+                (Some(c), None) => {
+                    if let Some(a) = c.iter().position(|&k| k == 0) {
+                        return Err(CoreError::invalid(format!("lattice.cells[{a}]"), "at least 1 site per axis, got 0"));
+                    }
+                    if crate::lattice::checked_site_count(c).is_none() {
+                        return Err(CoreError::invalid(
+                            "lattice.cells",
+                            format!("a lattice of at most {} sites, got {c:?} (their product overflows)", usize::MAX),
+                        ));
+                    }
+                }
                 _ => {}
             }
         }
@@ -419,7 +496,62 @@ impl Scene {
     }
 }
 
-fn json_kind(value: &serde_json::Value) -> &'static str {
+/// An error about a field that a `--set` override wrote, with the override named.
+fn name_override(error: CoreError, overrides: &[String]) -> CoreError {
+    let CoreError::Invalid { field, expected } = error else { return error };
+    // `stages[1].steps` and `stages.1.steps` name one field.
+    let dotted = |path: &str| path.replace('[', ".").replace(']', "");
+    let wrong = dotted(&field);
+    let culprit = overrides.iter().rev().find(|item| {
+        let key = item.split_once('=').map_or(item.as_str(), |(k, _)| k).trim();
+        let path = dotted(overrides::override_path(key));
+        wrong == path || wrong.starts_with(&format!("{path}.")) || path.starts_with(&format!("{wrong}."))
+    });
+    match culprit {
+        Some(item) => CoreError::Invalid { field, expected: format!("{expected} (from `--set {item}`)") },
+        None => CoreError::Invalid { field, expected },
+    }
+}
+
+/// A particle mass: finite, and a normal double, so that `1/m` and `sqrt(T/m)` are finite.
+fn check_mass(field: &str, m: f64) -> Result<()> {
+    if m.is_finite() && m >= f64::MIN_POSITIVE {
+        return Ok(());
+    }
+    let why = if m > 0.0 && m < f64::MIN_POSITIVE {
+        " (below the smallest normal double 2.2e-308, where 1/m overflows)"
+    } else {
+        ""
+    };
+    Err(CoreError::invalid(field, format!("a finite mass > 0, got {m:?}{why}")))
+}
+
+/// `value` as a `T`, an error naming the field serde stopped at (under `prefix`), in words.
+fn typed<T: serde::de::DeserializeOwned>(value: serde_json::Value, prefix: &str) -> Result<T> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let inner = humanize(&e.inner().to_string());
+        let path = e.path().to_string();
+        let field = match (prefix.is_empty(), path == ".") {
+            (true, true) => String::new(),
+            (true, false) => path,
+            (false, true) => prefix.to_string(),
+            (false, false) => format!("{prefix}.{path}"),
+        };
+        // "invalid type: string \"abc\", expected a number" reads as "expected a number, got ...".
+        let reworded = ["invalid type: ", "invalid value: "].iter().find_map(|start| {
+            let rest = inner.strip_prefix(start)?;
+            let (found, expected) = rest.rsplit_once(", expected ")?;
+            Some(format!("{expected}, got {found}"))
+        });
+        match (field.is_empty(), reworded) {
+            (false, Some(text)) => CoreError::invalid(field, text),
+            (false, None) => CoreError::parse("scene", None, format!("`{field}`: {inner}")),
+            (true, _) => CoreError::parse("scene", None, inner),
+        }
+    })
+}
+
+pub(crate) fn json_kind(value: &serde_json::Value) -> &'static str {
     match value {
         serde_json::Value::Null => "null",
         serde_json::Value::Bool(_) => "a boolean",

@@ -32,11 +32,63 @@ pub const OVERRIDE_ALIASES: &[(&str, &str)] = &[
     ("every", "output.every"),
 ];
 
+/// The JSON value of `--set KEY=RAW`: JSON where it parses (a duplicate key in an object is
+/// an error), a number a double cannot hold an error, a whole number written as a float
+/// (`1e6`) a whole number, and anything else a plain string.
+fn override_value(key: &str, raw: &str) -> Result<serde_json::Value> {
+    let field = || format!("--set {key}");
+    if looks_numeric(raw) {
+        return match raw.parse::<f64>() {
+            Ok(x) if x.is_finite() => {
+                // Counts and steps are whole numbers; `n=1e6` means one.
+                if x == x.trunc() && x.abs() < 9.007_199_254_740_992e15 {
+                    if x < 0.0 {
+                        return Ok(serde_json::Value::from(x as i64));
+                    }
+                    return Ok(serde_json::Value::from(x as u64));
+                }
+                match serde_json::from_str::<serde_json::Value>(raw) {
+                    Ok(v) if v.is_number() => Ok(v),
+                    _ => Ok(serde_json::Number::from_f64(x).map(serde_json::Value::Number).unwrap_or_default()),
+                }
+            }
+            _ => Err(CoreError::invalid(
+                field(),
+                format!("a number that a double can hold (magnitude below about 1.8e308), got {raw}"),
+            )),
+        };
+    }
+    if raw.starts_with(['{', '[', '"']) {
+        return super::strict::parse_strict_at(raw, &field(), override_path(key));
+    }
+    Ok(match raw {
+        "true" => serde_json::Value::Bool(true),
+        "false" => serde_json::Value::Bool(false),
+        "null" => serde_json::Value::Null,
+        _ => serde_json::Value::String(raw.to_string()),
+    })
+}
+
+/// Whether `raw` is written as a number (`-1`, `2.5`, `1e400`, `.5`), finite or not.
+fn looks_numeric(raw: &str) -> bool {
+    let body = raw.strip_prefix(['-', '+']).unwrap_or(raw);
+    let mut chars = body.chars();
+    let starts = matches!(chars.next(), Some(c) if c.is_ascii_digit() || c == '.');
+    starts && body.chars().all(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | 'E' | '+' | '-')) && body.chars().any(|c| c.is_ascii_digit())
+}
+
+/// The dotted path a `--set` key stands for (its alias resolved).
+pub fn override_path(key: &str) -> &str {
+    OVERRIDE_ALIASES.iter().find(|(alias, _)| *alias == key).map(|(_, p)| *p).unwrap_or(key)
+}
+
 /// Sets `key` (a dotted path or alias) in a scene's JSON value.
 pub fn apply_override(value: &mut serde_json::Value, key: &str, raw: &str) -> Result<()> {
-    let path = OVERRIDE_ALIASES.iter().find(|(alias, _)| *alias == key).map(|(_, p)| *p).unwrap_or(key);
-    let parsed: serde_json::Value =
-        serde_json::from_str(raw).unwrap_or_else(|_| serde_json::Value::String(raw.to_string()));
+    if key.is_empty() || key.split('.').any(str::is_empty) {
+        return Err(CoreError::invalid("--set", format!("KEY=VALUE with KEY a dotted path such as model.h, got {key:?}")));
+    }
+    let path = override_path(key);
+    let parsed = override_value(key, raw)?;
     if path == "lattice.count" {
         // A count replaces explicit cells, so `--set n=...` works on any lattice scene.
         if let Some(lat) = value.get_mut("lattice").and_then(|l| l.as_object_mut()) {

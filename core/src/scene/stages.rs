@@ -9,6 +9,9 @@ use crate::integrator::IntegratorKind;
 use crate::model::Model;
 use serde::{Deserialize, Serialize};
 
+/// The most stages a scene may have (every stage's engine is built before the first step).
+pub const MAX_STAGES: usize = 10_000;
+
 /// One stage of a scene: the top-level scene with the stage's fields replacing its own,
 /// run on the state the previous stage left.
 ///
@@ -83,6 +86,7 @@ pub(super) fn stage_models(scene: &Scene, model_json: &serde_json::Value) -> Res
         stage_scene.stage_models.clear();
         stage_scene.validate().map_err(locate)?;
         model.validate(scene.dimension).map_err(locate)?;
+        super::limits::check_kernel(&model, scene.dimension, "model.h").map_err(locate)?;
         models.push(model);
     }
     Ok(models)
