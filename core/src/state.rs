@@ -64,7 +64,8 @@ impl<const D: usize> ParticleState<D> {
         }
         for (i, m) in self.masses.iter().enumerate() {
             if !(m.is_finite() && *m >= f64::MIN_POSITIVE) {
-                let why = if *m > 0.0 { " (below the smallest normal double 2.2e-308, where 1/m overflows)" } else { "" };
+                let why =
+                    if *m > 0.0 { " (below the smallest normal double 2.2e-308, where 1/m overflows)" } else { "" };
                 return Err(CoreError::invalid(
                     format!("mass of particle {i}"),
                     format!("a finite mass > 0, got {m:?}{why}"),

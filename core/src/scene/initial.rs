@@ -129,12 +129,7 @@ impl Scene {
     /// step: the run would be meaningless from the first step, and the cause is an input.
     fn check_speeds<const D: usize>(&self, state: &ParticleState<D>) -> Result<()> {
         let Some(range) = self.model.h() else { return Ok(()) };
-        let Some((i, speed)) = state
-            .velocities
-            .iter()
-            .map(|v| v.norm())
-            .enumerate()
-            .max_by(|a, b| a.1.total_cmp(&b.1))
+        let Some((i, speed)) = state.velocities.iter().map(|v| v.norm()).enumerate().max_by(|a, b| a.1.total_cmp(&b.1))
         else {
             return Ok(());
         };
@@ -143,7 +138,9 @@ impl Scene {
             return Ok(());
         }
         let (velocity_field, source) = match (self.temperature, self.velocities) {
-            (Some(t), v) if v != Some(VelocitySource::FromFile) => ("temperature", format!("drawn at temperature {t:?}")),
+            (Some(t), v) if v != Some(VelocitySource::FromFile) => {
+                ("temperature", format!("drawn at temperature {t:?}"))
+            }
             _ => ("initial_state", format!("of {}", self.initial_state.as_deref().unwrap_or("the initial state"))),
         };
         // Which input is wrong: a particle that crosses the range in under a thousandth of a

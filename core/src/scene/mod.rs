@@ -440,7 +440,10 @@ impl Scene {
                 (None, Some(0)) => return Err(CoreError::invalid("n", "at least one particle (lattice.count), got 0")),
                 (Some(c), None) => {
                     if let Some(a) = c.iter().position(|&k| k == 0) {
-                        return Err(CoreError::invalid(format!("lattice.cells[{a}]"), "at least 1 site per axis, got 0"));
+                        return Err(CoreError::invalid(
+                            format!("lattice.cells[{a}]"),
+                            "at least 1 site per axis, got 0",
+                        ));
                     }
                     if crate::lattice::checked_site_count(c).is_none() {
                         return Err(CoreError::invalid(

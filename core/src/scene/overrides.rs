@@ -74,7 +74,9 @@ fn looks_numeric(raw: &str) -> bool {
     let body = raw.strip_prefix(['-', '+']).unwrap_or(raw);
     let mut chars = body.chars();
     let starts = matches!(chars.next(), Some(c) if c.is_ascii_digit() || c == '.');
-    starts && body.chars().all(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | 'E' | '+' | '-')) && body.chars().any(|c| c.is_ascii_digit())
+    starts
+        && body.chars().all(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | 'E' | '+' | '-'))
+        && body.chars().any(|c| c.is_ascii_digit())
 }
 
 /// The dotted path a `--set` key stands for (its alias resolved).
@@ -85,7 +87,10 @@ pub fn override_path(key: &str) -> &str {
 /// Sets `key` (a dotted path or alias) in a scene's JSON value.
 pub fn apply_override(value: &mut serde_json::Value, key: &str, raw: &str) -> Result<()> {
     if key.is_empty() || key.split('.').any(str::is_empty) {
-        return Err(CoreError::invalid("--set", format!("KEY=VALUE with KEY a dotted path such as model.h, got {key:?}")));
+        return Err(CoreError::invalid(
+            "--set",
+            format!("KEY=VALUE with KEY a dotted path such as model.h, got {key:?}"),
+        ));
     }
     let path = override_path(key);
     let parsed = override_value(key, raw)?;

@@ -178,7 +178,13 @@ mod tests {
             humanize("invalid type: string \"abc\", expected usize"),
             "invalid type: string \"abc\", expected a whole number >= 0"
         );
-        assert_eq!(humanize("invalid type: map, expected struct LatticeSpec"), "invalid type: an object, expected an object");
-        assert_eq!(humanize("invalid type: floating point `1.5`, expected u64"), "invalid type: number `1.5`, expected a whole number >= 0");
+        assert_eq!(
+            humanize("invalid type: map, expected struct LatticeSpec"),
+            "invalid type: an object, expected an object"
+        );
+        assert_eq!(
+            humanize("invalid type: floating point `1.5`, expected u64"),
+            "invalid type: number `1.5`, expected a whole number >= 0"
+        );
     }
 }
