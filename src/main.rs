@@ -5,11 +5,25 @@ use indicatif::{ProgressBar, ProgressStyle};
 use isomorph::bench::{BenchResult, bench_model};
 use isomorph::compare::{CompareOptions, compare_twins};
 use isomorph::lyapunov::{LyapunovOptions, lyapunov, plot_lyapunov};
-use isomorph::run::run_scene;
+use isomorph::run::{RunControl, checkpoint_scene, resume_run, run_scene_with};
 use isomorph::scenes;
 use isomorph_core::scene::{EngineKind, Scene};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize};
+
+/// A run stopped by a signal: its checkpoint is written; the exit status is 128 + the signal.
+#[derive(Debug)]
+struct Interrupted(i32);
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "interrupted by signal {}", self.0)
+    }
+}
+
+impl std::error::Error for Interrupted {}
 
 #[derive(Parser, Debug)]
 #[command(
@@ -50,11 +64,21 @@ model (null switches a term off), e.g. settle with a drag and periodic sides, th
 Every stage's engine is built (and checked) before the first step; the energy drift is checked \
 in the stages that conserve energy.")]
     Run {
-        /// The scene (JSON).
-        scene: PathBuf,
+        /// The scene (JSON); not with --resume.
+        #[arg(required_unless_present = "resume", conflicts_with = "resume")]
+        scene: Option<PathBuf>,
         /// Output folder (created if missing).
         #[arg(long, value_name = "DIR", default_value = "out")]
         out: PathBuf,
+        /// Continue the stopped run in DIR (stopped by Ctrl-C, SIGTERM or --stop-at) from its
+        /// checkpoint, into DIR: the files come out byte for byte those of a run that never
+        /// stopped.
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["out"])]
+        resume: Option<PathBuf>,
+        /// Stop once the run has taken STEP steps in all: write a checkpoint (DIR/checkpoint/)
+        /// and a summary marked `interrupted`, as Ctrl-C does; continue with --resume DIR.
+        #[arg(long, value_name = "STEP")]
+        stop_at: Option<u64>,
         #[command(flatten)]
         overrides: Overrides,
         /// Print the summary as JSON instead of text.
@@ -263,6 +287,9 @@ fn main() -> ExitCode {
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            if let Some(Interrupted(signal)) = e.downcast_ref::<Interrupted>() {
+                return ExitCode::from(u8::try_from(128 + signal).unwrap_or(u8::MAX));
+            }
             eprintln!("error: {e}");
             ExitCode::FAILURE
         }
@@ -271,12 +298,53 @@ fn main() -> ExitCode {
 
 fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
     match command {
-        Command::Run { scene, out, overrides, json } => {
-            let scene = Scene::read(&scene)?.with_overrides(&overrides.set)?;
-            let bar = progress_bar(scene.steps);
-            let summary = run_scene(&scene, &out, &mut |k| bar.set_position(k));
-            bar.finish_and_clear();
-            let summary = summary?;
+        Command::Run { scene, out, resume, stop_at, overrides, json } => {
+            let signal = Arc::new(AtomicUsize::new(0));
+            for number in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+                // A second signal ends the program at once, as it would have without us.
+                let pending = Arc::new(AtomicBool::new(false));
+                signal_hook::flag::register_conditional_shutdown(number, 128 + number, Arc::clone(&pending))?;
+                signal_hook::flag::register(number, pending)?;
+                signal_hook::flag::register_usize(number, Arc::clone(&signal), number as usize)?;
+            }
+            let control = RunControl { signal: Some(signal), stop_at };
+            let summary = match (&scene, &resume) {
+                (_, Some(dir)) => {
+                    if !overrides.set.is_empty() {
+                        return Err("--set with --resume: a resumed run continues the scene it was started with".into());
+                    }
+                    let (scene, step) = checkpoint_scene(dir)?;
+                    let bar = progress_bar(scene.steps);
+                    bar.set_position(step);
+                    let summary = resume_run(dir, &control, &mut |k| bar.set_position(k));
+                    bar.finish_and_clear();
+                    summary?
+                }
+                (Some(path), None) => {
+                    let scene = Scene::read(path)?.with_overrides(&overrides.set)?;
+                    if let Some(notice) = scene.velocity_notice() {
+                        eprintln!("notice: {notice}");
+                    }
+                    let bar = progress_bar(scene.steps);
+                    let summary = run_scene_with(&scene, &out, &control, &mut |k| bar.set_position(k));
+                    bar.finish_and_clear();
+                    summary?
+                }
+                (None, None) => return Err("name a scene file, or --resume DIR".into()),
+            };
+            if let Some(stop) = &summary.interrupted {
+                if json {
+                    println!("{}", serde_json::to_string_pretty(&summary)?);
+                }
+                eprintln!(
+                    "stopped ({}) at step {}: checkpoint in {}; continue with `{}`",
+                    stop.reason, stop.step, stop.checkpoint, stop.resume
+                );
+                if stop.signal != 0 {
+                    return Err(Box::new(Interrupted(stop.signal)));
+                }
+                return Ok(());
+            }
             if json {
                 println!("{}", serde_json::to_string_pretty(&summary)?);
             } else {

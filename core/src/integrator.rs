@@ -175,6 +175,23 @@ impl IntegratorKind {
     }
 }
 
+/// What an [`Integrator`] carries from one step to the next, for a checkpoint: the rates it
+/// reuses (velocity Verlet's last evaluation was at predicted velocities, so they cannot be
+/// recomputed from the state) and leapfrog's staggered velocities and energies.
+#[derive(Clone, Debug, Default)]
+pub struct IntegratorCarry<const D: usize> {
+    /// The rates held (`accelerations`, `energy_rates`).
+    pub rates: Rates<D>,
+    /// Whether the held rates are those of the current state's step.
+    pub primed: bool,
+    /// Whether the engine's last evaluation was at the current state.
+    pub rates_current: bool,
+    /// Leapfrog's velocities half a step ahead.
+    pub half_velocities: Vec<Vector<D>>,
+    /// Leapfrog's specific energies half a step ahead.
+    pub half_energies: Vec<f64>,
+}
+
 /// A time integrator with whatever it carries between steps.
 #[derive(Clone, Debug)]
 pub struct Integrator<const D: usize> {
@@ -213,6 +230,27 @@ impl<const D: usize> Integrator<D> {
     /// The kind.
     pub fn kind(&self) -> IntegratorKind {
         self.kind
+    }
+
+    /// What the integrator carries between steps (for a checkpoint).
+    pub fn carry(&self) -> IntegratorCarry<D> {
+        IntegratorCarry {
+            rates: self.rates.clone(),
+            primed: self.primed,
+            rates_current: self.rates_current,
+            half_velocities: self.half_velocities.clone(),
+            half_energies: self.half_energies.clone(),
+        }
+    }
+
+    /// Takes up what [`carry`](Self::carry) gave, so that the next step is the one the
+    /// checkpointed integrator would have taken.
+    pub fn restore_carry(&mut self, carry: IntegratorCarry<D>) {
+        self.rates = carry.rates;
+        self.primed = carry.primed;
+        self.rates_current = carry.rates_current;
+        self.half_velocities = carry.half_velocities;
+        self.half_energies = carry.half_energies;
     }
 
     /// Forgets what was carried between steps; call after changing the state or the engine.

@@ -60,6 +60,20 @@ pub struct NeighbourList<const D: usize> {
     last_displacement: f64,
 }
 
+/// What decides a list's next rebuild, and with it the order of every pair sum until then:
+/// the positions it was built from and its upkeep flags (for a checkpoint).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ListUpkeep<const D: usize> {
+    /// Whether the list has been built.
+    pub built: bool,
+    /// The positions of the last build.
+    pub reference: Vec<Vector<D>>,
+    /// Built by `ensure` from positions `maintain` had not wrapped.
+    pub built_unwrapped: bool,
+    /// Largest displacement since the build, at the last `maintain`.
+    pub last_displacement: f64,
+}
+
 impl<const D: usize> NeighbourList<D> {
     /// A list for interactions of range `cutoff`, kept with `skin`. `capacity`, when set,
     /// bounds the neighbours per particle: exceeding it is an error, never a silent growth.
@@ -93,6 +107,30 @@ impl<const D: usize> NeighbourList<D> {
             built_unwrapped: false,
             last_displacement: 0.0,
         })
+    }
+
+    /// What decides the next rebuild (for a checkpoint).
+    pub fn upkeep(&self) -> ListUpkeep<D> {
+        ListUpkeep {
+            built: self.built,
+            reference: self.reference.clone(),
+            built_unwrapped: self.built_unwrapped,
+            last_displacement: self.last_displacement,
+        }
+    }
+
+    /// Rebuilds the list from `upkeep`'s reference positions (a build is a function of the
+    /// positions and the box, so this is the list the checkpointed run held) and takes up
+    /// its flags.
+    pub fn restore_upkeep(&mut self, upkeep: &ListUpkeep<D>, bx: &SimulationBox<D>) -> Result<()> {
+        if upkeep.built {
+            self.build(&upkeep.reference, bx)?;
+        } else {
+            self.invalidate();
+        }
+        self.built_unwrapped = upkeep.built_unwrapped;
+        self.last_displacement = upkeep.last_displacement;
+        Ok(())
     }
 
     /// The interaction range.

@@ -16,8 +16,10 @@
 //! Several simulations step in lockstep (the twins of `compare`, the two trajectories of a
 //! Lyapunov measurement), each with its own engine, integrator and state.
 
+pub mod checkpoint;
 mod outputs;
 
+pub use checkpoint::{CarryBits, LoopProgress, StateBits, ThermoBits};
 pub use outputs::{FrameWriter, Output, TrajectoryFile, TrajectoryFormat};
 
 use crate::error::{CoreError, Result};
@@ -223,31 +225,69 @@ pub fn run_loop<const D: usize>(
     observers: &mut [&mut dyn Observer<D>],
     progress: &mut dyn FnMut(u64),
 ) -> Result<LoopReport> {
+    run_loop_resumed(sims, config, None, observers, progress)
+}
+
+/// [`run_loop`], continuing a loop that stopped part way (`resumed`: one [`LoopProgress`]
+/// per simulation, whose carries the caller has restored): `config.steps` are the steps
+/// still to take; the samples, drift and warnings go on from the progress; the energy drift
+/// keeps the loop's first sample as its reference; the time-step policy only warns (the
+/// loop's start was checked when it first started). The report holds the whole loop.
+pub fn run_loop_resumed<const D: usize>(
+    sims: &mut [Simulation<D>],
+    config: &LoopConfig,
+    resumed: Option<&[LoopProgress]>,
+    observers: &mut [&mut dyn Observer<D>],
+    progress: &mut dyn FnMut(u64),
+) -> Result<LoopReport> {
+    if let Some(list) = resumed
+        && (list.len() != sims.len() || list.iter().any(|p| p.thermo.is_empty()))
+    {
+        return Err(CoreError::invalid("checkpoint", "one loop progress with its first sample per simulation"));
+    }
     let mut first = Vec::with_capacity(sims.len());
-    for sim in sims.iter_mut() {
+    let mut now = Vec::with_capacity(sims.len());
+    for (i, sim) in sims.iter_mut().enumerate() {
         let (thermo, _) = sim.measure()?;
         check_finite(&thermo, &sim.state)?;
-        if config.check_time_step {
-            refuse_time_step(sim, config.dt)?;
+        match resumed {
+            Some(list) => first.push(Thermo::from(&list[i].thermo[0])),
+            None => {
+                if config.check_time_step {
+                    refuse_time_step(sim, config.dt)?;
+                }
+                first.push(thermo);
+            }
         }
-        first.push(thermo);
+        now.push(thermo);
     }
     for o in observers.iter_mut() {
-        o.begin(sims, &first)?;
+        o.begin(sims, &now)?;
     }
     let conserves: Vec<bool> = sims.iter().map(|s| s.engine.dynamics.conserves_energy()).collect();
-    let mut report = LoopReport {
-        thermo: first.iter().map(|t| vec![*t]).collect(),
-        max_relative_energy_drift: vec![0.0; sims.len()],
-        warnings: vec![Vec::new(); sims.len()],
-        steps: 0,
-        seconds: 0.0,
+    let mut report = match resumed {
+        Some(list) => LoopReport {
+            thermo: list.iter().map(|p| p.thermo.iter().map(Thermo::from).collect()).collect(),
+            max_relative_energy_drift: list.iter().map(|p| f64::from_bits(p.max_relative_energy_drift)).collect(),
+            warnings: list.iter().map(|p| p.warnings.clone()).collect(),
+            steps: 0,
+            seconds: 0.0,
+        },
+        None => LoopReport {
+            thermo: first.iter().map(|t| vec![*t]).collect(),
+            max_relative_energy_drift: vec![0.0; sims.len()],
+            warnings: vec![Vec::new(); sims.len()],
+            steps: 0,
+            seconds: 0.0,
+        },
     };
     let start = std::time::Instant::now();
     let mut samples = Vec::with_capacity(sims.len());
     for k in 1..=config.steps {
         for sim in sims.iter_mut() {
-            sim.step(config.dt)?;
+            let (before, time) = (sim.state.step, sim.state.time);
+            sim.step(config.dt).map_err(|e| during_step(e, before, time + config.dt))?;
+            check_rates(sim)?;
         }
         report.steps = k;
         let last = k == config.steps;
@@ -324,6 +364,51 @@ fn refuse_time_step<const D: usize>(sim: &Simulation<D>, dt: f64) -> Result<()> 
         }
     }
     Ok(())
+}
+
+/// An error inside step `before + 1` names that step (walls and the finiteness of positions
+/// are checked before the step counter moves on).
+fn during_step(error: CoreError, before: u64, time: f64) -> CoreError {
+    match error {
+        CoreError::Unstable { step, reason, .. } if step == before => {
+            CoreError::Unstable { step: before + 1, time, reason }
+        }
+        other => other,
+    }
+}
+
+/// The blow-up check of every step: the rates the integrator holds and the velocities are
+/// finite (one pass over their exponent bits, which the compiler vectorises; an overflow or
+/// a NaN anywhere shows there).
+fn check_rates<const D: usize>(sim: &Simulation<D>) -> Result<()> {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    let bad = |values: &mut dyn Iterator<Item = f64>| {
+        let mut flag = 0u64;
+        for x in values {
+            flag |= u64::from(x.to_bits() & EXPONENT == EXPONENT);
+        }
+        flag != 0
+    };
+    let state = &sim.state;
+    let mut what = None;
+    if bad(&mut state.velocities.iter().flat_map(|v| v.iter().copied())) {
+        what = Some(("velocity", state.velocities.iter().position(|v| v.iter().any(|c| !c.is_finite()))));
+    } else if let Some(rates) = sim.integrator.current_rates() {
+        if bad(&mut rates.accelerations.iter().flat_map(|a| a.iter().copied())) {
+            what = Some(("acceleration", rates.accelerations.iter().position(|a| a.iter().any(|c| !c.is_finite()))));
+        } else if bad(&mut rates.energy_rates.iter().copied()) {
+            what = Some(("energy rate", rates.energy_rates.iter().position(|r| !r.is_finite())));
+        }
+    }
+    let Some((name, particle)) = what else { return Ok(()) };
+    Err(CoreError::Unstable {
+        step: state.step,
+        time: state.time,
+        reason: format!(
+            "the {name} of particle {} is no longer finite: the run blew up during this step (reduce dt, or look at the initial state)",
+            particle.unwrap_or(0)
+        ),
+    })
 }
 
 fn check_finite<const D: usize>(thermo: &Thermo, state: &ParticleState<D>) -> Result<()> {

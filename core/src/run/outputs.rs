@@ -61,6 +61,14 @@ impl TrajectoryFile {
     pub fn create(dir: &Path, format: TrajectoryFormat) -> Result<Self> {
         Ok(Self { file: AtomicFile::create(dir.join(format.file_name()))?, format })
     }
+
+    /// A trajectory at `dir/<usual name>` that starts with `earlier` (the frames a stopped
+    /// run wrote before its checkpoint).
+    pub fn create_continuing(dir: &Path, format: TrajectoryFormat, earlier: &[u8]) -> Result<Self> {
+        let mut file = AtomicFile::create(dir.join(format.file_name()))?;
+        file.write_bytes(earlier)?;
+        Ok(Self { file, format })
+    }
 }
 
 impl<const D: usize> Output<D> for TrajectoryFile {

@@ -245,6 +245,34 @@ pub struct Scene {
     /// and validated when the scene loads.
     #[serde(skip)]
     stage_models: Vec<Model>,
+    /// Where the scene came from, when it was read from a file: the file's text and the
+    /// `--set` overrides applied since, so that a checkpoint can rebuild it bit for bit.
+    #[serde(skip)]
+    pub source: Option<SceneSource>,
+}
+
+/// The text a scene was read from and the overrides applied to it, in order.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SceneSource {
+    /// The file's text.
+    pub text: String,
+    /// The file's name, for messages.
+    pub name: String,
+    /// The folder relative paths in the scene are relative to.
+    pub base_dir: PathBuf,
+    /// Each `--set KEY=VALUE`, in order.
+    pub overrides: Vec<String>,
+}
+
+impl SceneSource {
+    /// The scene again, built exactly as it was: parsed from the text, then overridden.
+    pub fn scene(&self) -> Result<Scene> {
+        let mut scene = Scene::from_json(&self.text, &self.name)?;
+        scene.base_dir.clone_from(&self.base_dir);
+        let mut overridden = scene.with_overrides(&self.overrides)?;
+        overridden.source = Some(self.clone());
+        Ok(overridden)
+    }
 }
 
 fn deserialize_model<'de, D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Model, D::Error> {
@@ -341,6 +369,7 @@ impl Scene {
         let text = std::fs::read_to_string(path).map_err(|e| CoreError::io(name.clone(), e))?;
         let mut scene = Self::from_json(&text, &name)?;
         scene.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        scene.source = Some(SceneSource { text, name, base_dir: scene.base_dir.clone(), overrides: Vec::new() });
         Ok(scene)
     }
 
@@ -368,6 +397,11 @@ impl Scene {
         }
         let mut scene = Self::from_value(value, "--set").map_err(|e| name_override(e, overrides))?;
         scene.base_dir.clone_from(&self.base_dir);
+        scene.source = self.source.as_ref().map(|source| {
+            let mut source = source.clone();
+            source.overrides.extend(overrides.iter().cloned());
+            source
+        });
         Ok(scene)
     }
 
