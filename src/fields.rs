@@ -60,6 +60,37 @@ fn covering_box<const D: usize>(
     isomorph_core::geometry::SimulationBox::new(lower, upper - lower, *bx.boundaries())
 }
 
+/// The dimension to read `trajectory` in: the file's, where its first header says (our
+/// `boundaries="..."` field has one kind per axis), checked against `asked` (`--dimension`);
+/// otherwise `asked`, or 2.
+pub fn trajectory_dimension(trajectory: &Path, asked: Option<usize>) -> Result<usize> {
+    use std::io::{BufRead, Read};
+    let name = trajectory.display().to_string();
+    let file = std::fs::File::open(trajectory).map_err(|e| CoreError::io(name.clone(), e))?;
+    // Two lines at most, each of bounded length: the header is all that is needed.
+    let mut reader = std::io::BufReader::new(file.take(1 << 20));
+    let mut header = String::new();
+    for _ in 0..2 {
+        header.clear();
+        if reader.read_line(&mut header).map_err(|e| CoreError::io(name.clone(), e))? == 0 {
+            break;
+        }
+    }
+    let file_dimension = header.find("boundaries=\"").and_then(|at| {
+        let rest = &header[at + "boundaries=\"".len()..];
+        rest.find('"').map(|end| rest[..end].split_whitespace().count()).filter(|d| (1..=3).contains(d))
+    });
+    match (file_dimension, asked) {
+        (Some(f), Some(a)) if f != a => Err(CoreError::invalid(
+            "--dimension",
+            format!("the dimension of {name}, whose header has {f} boundaries (one per axis): {f}, got {a}"),
+        )),
+        (Some(f), _) => Ok(f),
+        (None, Some(a)) => Ok(a),
+        (None, None) => Ok(2),
+    }
+}
+
 /// Computes the fields of frame `options.frame` of `trajectory` and writes
 /// `out_dir/fields_K.csv` and (2D) `out_dir/fields_K_FIELD.png`.
 pub fn fields_command(trajectory: &Path, out_dir: &Path, options: &FieldsOptions) -> Result<FieldsReport> {

@@ -97,13 +97,16 @@ measures the MD twin's largest Lyapunov exponent, which the separation's growth 
 Examples:\n  isomorph compare lucy\n  isomorph compare lucy --set mass=0.7\n  \
 isomorph compare eam --set mass=0.7 --set model.embedding.eos.rho0=0.55\n  isomorph compare --eos tait --json")]
     Compare {
-        /// Which twin: `lucy` or `eam` (default `eam` with --eos).
+        /// Which twin, by its built-in scene: `lucy` or `eam` (default: the one a --scene file's
+        /// model has, else `eam` with --eos).
         twin: Option<String>,
         /// Replace the equation of state: lucy, cubic, polytrope (P = rho^3/3), tait
         /// (B = 1/7, gamma = 7, rho0 = 1); tune with --set model.embedding.eos.KEY=VALUE (model.eos.KEY for a SPAM scene).
         #[arg(long, value_name = "NAME")]
         eos: Option<String>,
-        /// A scene file replacing the built-in scene.
+        /// A scene file replacing the built-in scene; its model says which twin it is (lucy:
+        /// the Lucy fluid; eam: an embedded-atom or barotropic model), and a contradicting
+        /// twin name is refused.
         #[arg(long, value_name = "FILE")]
         scene: Option<PathBuf>,
         #[command(flatten)]
@@ -126,7 +129,7 @@ Examples:
   isomorph lyapunov my.json --every 10 --d0 1e-9"
     )]
     Lyapunov {
-        /// A scene file, or the name of a built-in scene (`lucy`).
+        /// A scene file, or the name of a built-in scene: `lucy` or `eam`.
         scene: String,
         /// Output folder.
         #[arg(long, value_name = "DIR", default_value = "out")]
@@ -149,7 +152,7 @@ Examples:
         long_about = "Write a complete LAMMPS deck for an MD scene, or for the MD twin of a SPAM scene: atoms.data (exact positions, velocities and masses), in.isomorph (units lj, dimension 2 with fix enforce2d where 2D, fix nve, the scene's dt, sorting off, %20.15g dumps) and the potential file (a pair_style table file in r^2). Run it with `lmp -in in.isomorph` or `mpirun -np K lmp -in in.isomorph`; scenes with no MD twin are refused with the reason."
     )]
     ExportLammps {
-        /// A scene file, or the name of a built-in scene (`lucy`).
+        /// A scene file, or the name of a built-in scene: `lucy` or `eam`.
         scene: String,
         /// Output folder.
         #[arg(long, value_name = "DIR", default_value = "lammps")]
@@ -162,7 +165,7 @@ Examples:
     },
     /// Print a built-in scene as JSON, to start a scene file from.
     Scene {
-        /// The built-in scene's name (`lucy`).
+        /// The built-in scene's name: `lucy` or `eam`.
         name: String,
     },
     /// Smooth-particle fields of one trajectory frame on a mesh: CSV, and a PNG map in 2D.
@@ -185,12 +188,13 @@ Examples:\n  isomorph fields out/trajectory.xyz --frame -1\n  isomorph fields ou
         /// The field to map: rho, vx, vy, e.
         #[arg(long, default_value = "rho")]
         field: String,
-        /// Dimension of the trajectory.
-        #[arg(long, default_value_t = 2)]
-        dimension: usize,
-        /// Output folder.
-        #[arg(long, value_name = "DIR", default_value = "out")]
-        out: PathBuf,
+        /// Dimension of the trajectory (default: the file's, from its `boundaries` header
+        /// field, else 2); one that contradicts the file is refused.
+        #[arg(long)]
+        dimension: Option<usize>,
+        /// Output folder (default: the trajectory's folder).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -411,16 +415,43 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         Command::Compare { twin, eos, scene, overrides, lyapunov, json } => {
-            let twin = match (&twin, &eos) {
-                (Some(t), _) => t.clone(),
-                (None, Some(_)) => "eam".to_string(),
-                (None, None) => return Err("name a twin (`lucy` or `eam`) or an equation of state with --eos".into()),
-            };
-            if !matches!(twin.as_str(), "lucy" | "eam") {
-                return Err(format!("invalid twin: expected lucy or eam, got {twin:?}").into());
+            if let Some(t) = &twin
+                && !matches!(t.as_str(), "lucy" | "eam")
+            {
+                return Err(format!("invalid twin: expected lucy or eam, got {t:?}").into());
             }
-            let mut base = match &scene {
-                Some(path) => Scene::read(path)?,
+            let file_scene = scene.as_ref().map(Scene::read).transpose()?;
+            // A scene file's model says which twin it is.
+            let file_twin = match file_scene.as_ref().map(|s| &s.model) {
+                Some(isomorph_core::model::Model::Lucy(_)) => Some("lucy"),
+                Some(isomorph_core::model::Model::Eam(_) | isomorph_core::model::Model::Barotropic(_)) => Some("eam"),
+                Some(isomorph_core::model::Model::Continuum(_)) => {
+                    return Err(format!(
+                        "invalid `--scene`: expected a scene with an MD twin (a lucy, eam or barotropic model), got a continuum model in {}",
+                        scene.as_ref().map(|p| p.display().to_string()).unwrap_or_default()
+                    )
+                    .into());
+                }
+                None => None,
+            };
+            let twin = match (&twin, file_twin, &eos) {
+                (Some(t), Some(f), _) if t != f => {
+                    return Err(format!(
+                        "invalid twin: {t} contradicts the --scene file, whose model makes it the {f} twin (leave the name out, or name {f})"
+                    )
+                    .into());
+                }
+                (Some(t), _, _) => t.clone(),
+                (None, Some(f), _) => f.to_string(),
+                (None, None, Some(_)) => "eam".to_string(),
+                (None, None, None) => {
+                    return Err(
+                        "name a twin (`lucy` or `eam`), a --scene file, or an equation of state with --eos".into()
+                    );
+                }
+            };
+            let mut base = match file_scene {
+                Some(s) => s,
                 None => scenes::builtin(&twin)?,
             };
             if let Some(name) = &eos {
@@ -501,6 +532,8 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             println!("{}", serde_json::to_string_pretty(&scene.to_value())?);
         }
         Command::Fields { trajectory, frame, grid, h, field, dimension, out, json } => {
+            let dimension = isomorph::fields::trajectory_dimension(&trajectory, dimension)?;
+            let out = out.unwrap_or_else(|| trajectory.parent().map(PathBuf::from).unwrap_or_default());
             let options = isomorph::fields::FieldsOptions { frame, dimension, h, grid, field };
             let report = isomorph::fields::fields_command(&trajectory, &out, &options)?;
             if json {
