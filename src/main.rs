@@ -425,14 +425,8 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             let file_twin = match file_scene.as_ref().map(|s| &s.model) {
                 Some(isomorph_core::model::Model::Lucy(_)) => Some("lucy"),
                 Some(isomorph_core::model::Model::Eam(_) | isomorph_core::model::Model::Barotropic(_)) => Some("eam"),
-                Some(isomorph_core::model::Model::Continuum(_)) => {
-                    return Err(format!(
-                        "invalid `--scene`: expected a scene with an MD twin (a lucy, eam or barotropic model), got a continuum model in {}",
-                        scene.as_ref().map(|p| p.display().to_string()).unwrap_or_default()
-                    )
-                    .into());
-                }
-                None => None,
+                // A continuum model has no MD twin: compare says so, naming what it needs.
+                Some(isomorph_core::model::Model::Continuum(_)) | None => None,
             };
             let twin = match (&twin, file_twin, &eos) {
                 (Some(t), Some(f), _) if t != f => {
@@ -444,6 +438,9 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 (Some(t), _, _) => t.clone(),
                 (None, Some(f), _) => f.to_string(),
                 (None, None, Some(_)) => "eam".to_string(),
+                (None, None, None) if file_scene.is_some() => {
+                    return Err("invalid `--scene`: expected a scene with an MD twin (a lucy, eam or barotropic model), got a continuum model".into());
+                }
                 (None, None, None) => {
                     return Err(
                         "name a twin (`lucy` or `eam`), a --scene file, or an equation of state with --eos".into()

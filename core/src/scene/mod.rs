@@ -313,7 +313,9 @@ impl Scene {
             }
             let mut parsed = Vec::with_capacity(list.len());
             for (k, stage) in list.iter().enumerate() {
-                let spec: StageSpec = typed(stage.clone(), &format!("stages[{k}]"))?;
+                let spec: StageSpec = serde_json::from_value(stage.clone()).map_err(|e| {
+                    CoreError::invalid(format!("stages[{k}]"), format!("a stage ({})", humanize(&e.to_string())))
+                })?;
                 parsed.push(spec);
             }
             specs = Some(parsed);
