@@ -69,7 +69,7 @@ fn two_mass_state(dir: &Path, side: usize) -> PathBuf {
 fn two_mass_scene(dir: &Path, model: &str) -> Scene {
     two_mass_state(dir, 16);
     let text = format!(
-        r#"{{"name": "two-masses", "dimension": 2, "initial_state": "two_masses.xyz", "temperature": 0.05, "seed": 7,
+        r#"{{"name": "two-masses", "dimension": 2, "initial_state": "two_masses.xyz", "temperature": 0.05, "velocities": "thermal", "seed": 7,
             "engine": "md", "model": {model}, "dt": 0.05, "steps": 10}}"#
     );
     let path = dir.join("scene.json");
