@@ -5,11 +5,25 @@ use indicatif::{ProgressBar, ProgressStyle};
 use isomorph::bench::{BenchResult, bench_model};
 use isomorph::compare::{CompareOptions, compare_twins};
 use isomorph::lyapunov::{LyapunovOptions, lyapunov, plot_lyapunov};
-use isomorph::run::run_scene;
+use isomorph::run::{RunControl, checkpoint_scene, resume_run, run_scene_with};
 use isomorph::scenes;
 use isomorph_core::scene::{EngineKind, Scene};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize};
+
+/// A run stopped by a signal: its checkpoint is written; the exit status is 128 + the signal.
+#[derive(Debug)]
+struct Interrupted(i32);
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "interrupted by signal {}", self.0)
+    }
+}
+
+impl std::error::Error for Interrupted {}
 
 #[derive(Parser, Debug)]
 #[command(
@@ -50,11 +64,21 @@ model (null switches a term off), e.g. settle with a drag and periodic sides, th
 Every stage's engine is built (and checked) before the first step; the energy drift is checked \
 in the stages that conserve energy.")]
     Run {
-        /// The scene (JSON).
-        scene: PathBuf,
+        /// The scene (JSON); not with --resume.
+        #[arg(required_unless_present = "resume", conflicts_with = "resume")]
+        scene: Option<PathBuf>,
         /// Output folder (created if missing).
         #[arg(long, value_name = "DIR", default_value = "out")]
         out: PathBuf,
+        /// Continue the stopped run in DIR (stopped by Ctrl-C, SIGTERM or --stop-at) from its
+        /// checkpoint, into DIR: the files come out byte for byte those of a run that never
+        /// stopped.
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["out"])]
+        resume: Option<PathBuf>,
+        /// Stop once the run has taken STEP steps in all: write a checkpoint (DIR/checkpoint/)
+        /// and a summary marked `interrupted`, as Ctrl-C does; continue with --resume DIR.
+        #[arg(long, value_name = "STEP")]
+        stop_at: Option<u64>,
         #[command(flatten)]
         overrides: Overrides,
         /// Print the summary as JSON instead of text.
@@ -73,13 +97,16 @@ measures the MD twin's largest Lyapunov exponent, which the separation's growth 
 Examples:\n  isomorph compare lucy\n  isomorph compare lucy --set mass=0.7\n  \
 isomorph compare eam --set mass=0.7 --set model.embedding.eos.rho0=0.55\n  isomorph compare --eos tait --json")]
     Compare {
-        /// Which twin: `lucy` or `eam` (default `eam` with --eos).
+        /// Which twin, by its built-in scene: `lucy` or `eam` (default: the one a --scene file's
+        /// model has, else `eam` with --eos).
         twin: Option<String>,
         /// Replace the equation of state: lucy, cubic, polytrope (P = rho^3/3), tait
         /// (B = 1/7, gamma = 7, rho0 = 1); tune with --set model.embedding.eos.KEY=VALUE (model.eos.KEY for a SPAM scene).
         #[arg(long, value_name = "NAME")]
         eos: Option<String>,
-        /// A scene file replacing the built-in scene.
+        /// A scene file replacing the built-in scene; its model says which twin it is (lucy:
+        /// the Lucy fluid; eam: an embedded-atom or barotropic model), and a contradicting
+        /// twin name is refused.
         #[arg(long, value_name = "FILE")]
         scene: Option<PathBuf>,
         #[command(flatten)]
@@ -102,7 +129,7 @@ Examples:
   isomorph lyapunov my.json --every 10 --d0 1e-9"
     )]
     Lyapunov {
-        /// A scene file, or the name of a built-in scene (`lucy`).
+        /// A scene file, or the name of a built-in scene: `lucy` or `eam`.
         scene: String,
         /// Output folder.
         #[arg(long, value_name = "DIR", default_value = "out")]
@@ -125,7 +152,7 @@ Examples:
         long_about = "Write a complete LAMMPS deck for an MD scene, or for the MD twin of a SPAM scene: atoms.data (exact positions, velocities and masses), in.isomorph (units lj, dimension 2 with fix enforce2d where 2D, fix nve, the scene's dt, sorting off, %20.15g dumps) and the potential file (a pair_style table file in r^2). Run it with `lmp -in in.isomorph` or `mpirun -np K lmp -in in.isomorph`; scenes with no MD twin are refused with the reason."
     )]
     ExportLammps {
-        /// A scene file, or the name of a built-in scene (`lucy`).
+        /// A scene file, or the name of a built-in scene: `lucy` or `eam`.
         scene: String,
         /// Output folder.
         #[arg(long, value_name = "DIR", default_value = "lammps")]
@@ -138,7 +165,7 @@ Examples:
     },
     /// Print a built-in scene as JSON, to start a scene file from.
     Scene {
-        /// The built-in scene's name (`lucy`).
+        /// The built-in scene's name: `lucy` or `eam`.
         name: String,
     },
     /// Smooth-particle fields of one trajectory frame on a mesh: CSV, and a PNG map in 2D.
@@ -161,12 +188,13 @@ Examples:\n  isomorph fields out/trajectory.xyz --frame -1\n  isomorph fields ou
         /// The field to map: rho, vx, vy, e.
         #[arg(long, default_value = "rho")]
         field: String,
-        /// Dimension of the trajectory.
-        #[arg(long, default_value_t = 2)]
-        dimension: usize,
-        /// Output folder.
-        #[arg(long, value_name = "DIR", default_value = "out")]
-        out: PathBuf,
+        /// Dimension of the trajectory (default: the file's, from its `boundaries` header
+        /// field, else 2); one that contradicts the file is refused.
+        #[arg(long)]
+        dimension: Option<usize>,
+        /// Output folder (default: the trajectory's folder).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -266,6 +294,9 @@ fn main() -> ExitCode {
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            if let Some(Interrupted(signal)) = e.downcast_ref::<Interrupted>() {
+                return ExitCode::from(u8::try_from(128 + signal).unwrap_or(u8::MAX));
+            }
             eprintln!("error: {e}");
             ExitCode::FAILURE
         }
@@ -274,12 +305,53 @@ fn main() -> ExitCode {
 
 fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
     match command {
-        Command::Run { scene, out, overrides, json } => {
-            let scene = Scene::read(&scene)?.with_overrides(&overrides.set)?;
-            let bar = progress_bar(scene.steps);
-            let summary = run_scene(&scene, &out, &mut |k| bar.set_position(k));
-            bar.finish_and_clear();
-            let summary = summary?;
+        Command::Run { scene, out, resume, stop_at, overrides, json } => {
+            let signal = Arc::new(AtomicUsize::new(0));
+            for number in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+                // A second signal ends the program at once, as it would have without us.
+                let pending = Arc::new(AtomicBool::new(false));
+                signal_hook::flag::register_conditional_shutdown(number, 128 + number, Arc::clone(&pending))?;
+                signal_hook::flag::register(number, pending)?;
+                signal_hook::flag::register_usize(number, Arc::clone(&signal), number as usize)?;
+            }
+            let control = RunControl { signal: Some(signal), stop_at };
+            let summary = match (&scene, &resume) {
+                (_, Some(dir)) => {
+                    if !overrides.set.is_empty() {
+                        return Err("--set with --resume: a resumed run continues the scene it was started with".into());
+                    }
+                    let (scene, step) = checkpoint_scene(dir)?;
+                    let bar = progress_bar(scene.steps);
+                    bar.set_position(step);
+                    let summary = resume_run(dir, &control, &mut |k| bar.set_position(k));
+                    bar.finish_and_clear();
+                    summary?
+                }
+                (Some(path), None) => {
+                    let scene = Scene::read(path)?.with_overrides(&overrides.set)?;
+                    if let Some(notice) = scene.velocity_notice() {
+                        eprintln!("notice: {notice}");
+                    }
+                    let bar = progress_bar(scene.steps);
+                    let summary = run_scene_with(&scene, &out, &control, &mut |k| bar.set_position(k));
+                    bar.finish_and_clear();
+                    summary?
+                }
+                (None, None) => return Err("name a scene file, or --resume DIR".into()),
+            };
+            if let Some(stop) = &summary.interrupted {
+                if json {
+                    println!("{}", serde_json::to_string_pretty(&summary)?);
+                }
+                eprintln!(
+                    "stopped ({}) at step {}: checkpoint in {}; continue with `{}`",
+                    stop.reason, stop.step, stop.checkpoint, stop.resume
+                );
+                if stop.signal != 0 {
+                    return Err(Box::new(Interrupted(stop.signal)));
+                }
+                return Ok(());
+            }
             if json {
                 println!("{}", serde_json::to_string_pretty(&summary)?);
             } else {
@@ -349,16 +421,40 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         Command::Compare { twin, eos, scene, overrides, lyapunov, json } => {
-            let twin = match (&twin, &eos) {
-                (Some(t), _) => t.clone(),
-                (None, Some(_)) => "eam".to_string(),
-                (None, None) => return Err("name a twin (`lucy` or `eam`) or an equation of state with --eos".into()),
-            };
-            if !matches!(twin.as_str(), "lucy" | "eam") {
-                return Err(format!("invalid twin: expected lucy or eam, got {twin:?}").into());
+            if let Some(t) = &twin
+                && !matches!(t.as_str(), "lucy" | "eam")
+            {
+                return Err(format!("invalid twin: expected lucy or eam, got {t:?}").into());
             }
-            let mut base = match &scene {
-                Some(path) => Scene::read(path)?,
+            let file_scene = scene.as_ref().map(Scene::read).transpose()?;
+            // A scene file's model says which twin it is.
+            let file_twin = match file_scene.as_ref().map(|s| &s.model) {
+                Some(isomorph_core::model::Model::Lucy(_)) => Some("lucy"),
+                Some(isomorph_core::model::Model::Eam(_) | isomorph_core::model::Model::Barotropic(_)) => Some("eam"),
+                // A continuum model has no MD twin: compare says so, naming what it needs.
+                Some(isomorph_core::model::Model::Continuum(_)) | None => None,
+            };
+            let twin = match (&twin, file_twin, &eos) {
+                (Some(t), Some(f), _) if t != f => {
+                    return Err(format!(
+                        "invalid twin: {t} contradicts the --scene file, whose model makes it the {f} twin (leave the name out, or name {f})"
+                    )
+                    .into());
+                }
+                (Some(t), _, _) => t.clone(),
+                (None, Some(f), _) => f.to_string(),
+                (None, None, Some(_)) => "eam".to_string(),
+                (None, None, None) if file_scene.is_some() => {
+                    return Err("invalid `--scene`: expected a scene with an MD twin (a lucy, eam or barotropic model), got a continuum model".into());
+                }
+                (None, None, None) => {
+                    return Err(
+                        "name a twin (`lucy` or `eam`), a --scene file, or an equation of state with --eos".into()
+                    );
+                }
+            };
+            let mut base = match file_scene {
+                Some(s) => s,
                 None => scenes::builtin(&twin)?,
             };
             if let Some(name) = &eos {
@@ -439,6 +535,8 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             println!("{}", serde_json::to_string_pretty(&scene.to_value())?);
         }
         Command::Fields { trajectory, frame, grid, h, field, dimension, out, json } => {
+            let dimension = isomorph::fields::trajectory_dimension(&trajectory, dimension)?;
+            let out = out.unwrap_or_else(|| trajectory.parent().map(PathBuf::from).unwrap_or_default());
             let options = isomorph::fields::FieldsOptions { frame, dimension, h, grid, field };
             let report = isomorph::fields::fields_command(&trajectory, &out, &options)?;
             if json {
