@@ -33,7 +33,7 @@ fn summary_without_timings(dir: &Path) -> Value {
     fn strip(value: &mut Value) {
         match value {
             Value::Object(map) => {
-                for key in ["seconds", "atom_steps_per_second", "files", "checkpoint", "resume"] {
+                for key in ["seconds", "time_seconds", "atom_steps_per_second", "files", "checkpoint", "resume"] {
                     map.remove(key);
                 }
                 map.values_mut().for_each(strip);
@@ -139,6 +139,10 @@ fn stopped_and_resumed_runs_write_the_bytes_of_one_run() {
     assert_resume_is_bitwise("md-periodic", &md, 60, &[]);
     assert_resume_is_bitwise("md-leapfrog-half-list", &md, 61, &["--set", "integrator=leapfrog", "--set", "list=half"]);
     assert_resume_is_bitwise("spam-periodic-rk4", &spam, 59, &["--set", "integrator=rk4"]);
+    // The reversible leapfrog's integers (positions, half-step velocities, kicks) are not
+    // recoverable from the floating-point state: the checkpoint keeps them.
+    assert_resume_is_bitwise("md-reversible-leapfrog", &md, 57, &["--set", "integrator=reversible-leapfrog"]);
+    assert_resume_is_bitwise("spam-reversible-leapfrog", &spam, 58, &["--set", "integrator=reversible-leapfrog"]);
     assert_resume_is_bitwise("spam-walled", &walled, 60, &[]);
     let stages = scenes_dir().join("stages").join("free_expansion_stages.json");
     assert_resume_is_bitwise("stages-within-second", &stages, 100, &["--set", "every=10"]);

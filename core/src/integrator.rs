@@ -11,6 +11,7 @@ use crate::error::{CoreError, Result};
 use crate::neighbourhood::Neighbourhood;
 use crate::state::ParticleState;
 use crate::vector::Vector;
+pub use reversible::IntegerCells;
 use reversible::IntegerState;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -242,6 +243,8 @@ pub struct IntegratorCarry<const D: usize> {
     pub half_velocities: Vec<Vector<D>>,
     /// Leapfrog's specific energies half a step ahead.
     pub half_energies: Vec<f64>,
+    /// The reversible leapfrog's integers, once it has started.
+    pub integers: Option<IntegerCells<D>>,
 }
 
 /// A time integrator with whatever it carries between steps.
@@ -295,17 +298,23 @@ impl<const D: usize> Integrator<D> {
             rates_current: self.rates_current,
             half_velocities: self.half_velocities.clone(),
             half_energies: self.half_energies.clone(),
+            integers: self.integers.as_ref().map(|g| g.cells()),
         }
     }
 
     /// Takes up what [`carry`](Self::carry) gave, so that the next step is the one the
     /// checkpointed integrator would have taken.
-    pub fn restore_carry(&mut self, carry: IntegratorCarry<D>) {
+    pub fn restore_carry(&mut self, dynamics: &(impl Dynamics<D> + ?Sized), carry: IntegratorCarry<D>) -> Result<()> {
+        self.integers = match carry.integers {
+            Some(cells) => Some(Box::new(IntegerState::from_cells(dynamics, cells)?)),
+            None => None,
+        };
         self.rates = carry.rates;
         self.primed = carry.primed;
         self.rates_current = carry.rates_current;
         self.half_velocities = carry.half_velocities;
         self.half_energies = carry.half_energies;
+        Ok(())
     }
 
     /// Forgets what was carried between steps; call after changing the state or the engine.

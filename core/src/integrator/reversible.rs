@@ -55,6 +55,20 @@ pub(super) struct IntegerState<const D: usize> {
     kicks: Vec<[i64; D]>,
 }
 
+/// The reversible leapfrog's integers (grid positions, half-step velocities, last kicks) and
+/// the time step they were made for: what a checkpoint must keep of it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct IntegerCells<const D: usize> {
+    /// The time step of the grid's velocity and kick factors.
+    pub dt: f64,
+    /// Positions in cells from the box's lower corner.
+    pub positions: Vec<[i64; D]>,
+    /// `V_{n+1/2}`, cells per step.
+    pub steps: Vec<[i64; D]>,
+    /// `A_n`, cells per step squared.
+    pub kicks: Vec<[i64; D]>,
+}
+
 /// Why the reversible leapfrog cannot run `dynamics`, if it cannot.
 pub(super) fn refusal<const D: usize>(dynamics: &(impl Dynamics<D> + ?Sized)) -> Option<CoreError> {
     if dynamics.rates_depend_on_velocity() {
@@ -110,28 +124,7 @@ impl<const D: usize> IntegerState<D> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(CoreError::invalid("dt", format!("a finite time step > 0, got {dt}")));
         }
-        let (origin, lengths, period, spacing) = match dynamics.neighbourhood() {
-            Some(hood) => {
-                let bx = &hood.bx;
-                let lengths = *bx.lengths();
-                let spacing: [f64; D] = std::array::from_fn(|a| lengths[a] * 2f64.powi(-GRID_BITS));
-                let period: [Option<i64>; D] = std::array::from_fn(|a| bx.is_periodic(a).then_some(1i64 << GRID_BITS));
-                (*bx.lower(), lengths, period, spacing)
-            }
-            None => (Vector::<D>::zeros(), Vector::<D>::zeros(), [None; D], [2f64.powi(FREE_GRID_BITS); D]),
-        };
-        let mut grid = Self {
-            origin,
-            kick_factor: std::array::from_fn(|a| dt * dt / spacing[a]),
-            velocity_factor: std::array::from_fn(|a| spacing[a] / (2.0 * dt)),
-            spacing,
-            period,
-            lengths,
-            dt,
-            positions: Vec::with_capacity(state.len()),
-            steps: Vec::with_capacity(state.len()),
-            kicks: Vec::with_capacity(state.len()),
-        };
+        let mut grid = Self::grid(dynamics, dt, state.len());
         for (i, x) in state.positions.iter().enumerate() {
             let mut cells = [0i64; D];
             for a in 0..D {
@@ -154,6 +147,58 @@ impl<const D: usize> IntegerState<D> {
             grid.steps.push(half);
         }
         grid.write_velocities(state);
+        Ok(grid)
+    }
+
+    /// The empty grid for `dynamics`' box and steps of `dt`, with room for `n` particles.
+    fn grid(dynamics: &(impl Dynamics<D> + ?Sized), dt: f64, n: usize) -> Self {
+        let (origin, lengths, period, spacing) = match dynamics.neighbourhood() {
+            Some(hood) => {
+                let bx = &hood.bx;
+                let lengths = *bx.lengths();
+                let spacing: [f64; D] = std::array::from_fn(|a| lengths[a] * 2f64.powi(-GRID_BITS));
+                let period: [Option<i64>; D] = std::array::from_fn(|a| bx.is_periodic(a).then_some(1i64 << GRID_BITS));
+                (*bx.lower(), lengths, period, spacing)
+            }
+            None => (Vector::<D>::zeros(), Vector::<D>::zeros(), [None; D], [2f64.powi(FREE_GRID_BITS); D]),
+        };
+        Self {
+            origin,
+            kick_factor: std::array::from_fn(|a| dt * dt / spacing[a]),
+            velocity_factor: std::array::from_fn(|a| spacing[a] / (2.0 * dt)),
+            spacing,
+            period,
+            lengths,
+            dt,
+            positions: Vec::with_capacity(n),
+            steps: Vec::with_capacity(n),
+            kicks: Vec::with_capacity(n),
+        }
+    }
+
+    /// The integers a checkpoint keeps: everything else is the grid of the box and `dt`.
+    pub(super) fn cells(&self) -> IntegerCells<D> {
+        IntegerCells {
+            dt: self.dt,
+            positions: self.positions.clone(),
+            steps: self.steps.clone(),
+            kicks: self.kicks.clone(),
+        }
+    }
+
+    /// The integer state a checkpoint kept, on the grid of `dynamics`' box.
+    pub(super) fn from_cells(dynamics: &(impl Dynamics<D> + ?Sized), cells: IntegerCells<D>) -> Result<Self> {
+        let n = cells.positions.len();
+        if cells.steps.len() != n || cells.kicks.len() != n {
+            return Err(CoreError::invalid(
+                "checkpoint integers",
+                format!("as many half-step velocities and kicks as positions ({n})"),
+            ));
+        }
+        let mut grid = Self::grid(dynamics, cells.dt, n);
+        grid.positions = cells.positions;
+        grid.steps = cells.steps;
+        grid.kicks = cells.kicks;
         Ok(grid)
     }
 

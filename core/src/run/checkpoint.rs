@@ -13,7 +13,7 @@
 
 use super::Simulation;
 use crate::error::{CoreError, Result};
-use crate::integrator::{IntegratorCarry, Rates};
+use crate::integrator::{IntegerCells, IntegratorCarry, Rates};
 use crate::neighbour::ListUpkeep;
 use crate::observables::Thermo;
 use crate::state::ParticleState;
@@ -148,6 +148,36 @@ pub struct CarryBits {
     pub half_energies: Vec<u64>,
     /// The neighbour list, if the engine holds one.
     pub list: Option<UpkeepBits>,
+    /// The reversible leapfrog's integers, flattened per particle and axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub integers: Option<IntegerBits>,
+}
+
+/// The reversible leapfrog's integer state (`IntegerCells`), flattened.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct IntegerBits {
+    /// The time step, as bits.
+    pub dt: u64,
+    /// Grid positions.
+    pub positions: Vec<i64>,
+    /// Half-step velocities in cells per step.
+    pub steps: Vec<i64>,
+    /// Last kicks.
+    pub kicks: Vec<i64>,
+}
+
+fn flatten<const D: usize>(cells: &[[i64; D]]) -> Vec<i64> {
+    cells.iter().flatten().copied().collect()
+}
+
+fn unflatten<const D: usize>(flat: &[i64], what: &str) -> Result<Vec<[i64; D]>> {
+    if !flat.len().is_multiple_of(D) {
+        return Err(CoreError::invalid(
+            format!("checkpoint {what}"),
+            format!("a multiple of {D} integers, got {}", flat.len()),
+        ));
+    }
+    Ok(flat.chunks_exact(D).map(|c| std::array::from_fn(|a| c[a])).collect())
 }
 
 /// A neighbour list's upkeep, bit for bit.
@@ -184,6 +214,12 @@ impl CarryBits {
             half_velocities: vectors_to_bits(&carry.half_velocities),
             half_energies: to_bits(&carry.half_energies),
             list,
+            integers: carry.integers.as_ref().map(|g| IntegerBits {
+                dt: g.dt.to_bits(),
+                positions: flatten(&g.positions),
+                steps: flatten(&g.steps),
+                kicks: flatten(&g.kicks),
+            }),
         }
     }
 
@@ -198,6 +234,15 @@ impl CarryBits {
             rates_current: self.rates_current,
             half_velocities: vectors_from_bits::<D>(&self.half_velocities, "half_velocities")?,
             half_energies: from_bits(&self.half_energies),
+            integers: match &self.integers {
+                Some(bits) => Some(IntegerCells {
+                    dt: f64::from_bits(bits.dt),
+                    positions: unflatten::<D>(&bits.positions, "integer positions")?,
+                    steps: unflatten::<D>(&bits.steps, "integer velocities")?,
+                    kicks: unflatten::<D>(&bits.kicks, "integer kicks")?,
+                }),
+                None => None,
+            },
         };
         if carry.rates.accelerations.len() != sim.state.len() {
             return Err(CoreError::invalid(
@@ -205,7 +250,7 @@ impl CarryBits {
                 format!("one per particle ({}), got {}", sim.state.len(), carry.rates.accelerations.len()),
             ));
         }
-        sim.integrator.restore_carry(carry);
+        sim.integrator.restore_carry(&*sim.engine.dynamics, carry)?;
         match (&self.list, sim.engine.dynamics.neighbourhood_mut()) {
             (Some(bits), Some(hood)) => {
                 let upkeep = ListUpkeep {
