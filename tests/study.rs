@@ -64,11 +64,13 @@ fn a_sweep_is_measured_written_and_charted_and_a_failing_run_is_a_data_point() {
     for (k, run) in results.runs.iter().enumerate() {
         let dt = run.values["dt"].as_f64().expect("dt");
         if dt == 50.0 {
-            // dt = 50 on a fluid whose sound limit is ~0.7: the run's own checks stop it.
-            let Outcome::Unstable { step, reason, .. } = &run.outcome else {
-                panic!("run {k} at dt = 50 should be unstable, got {:?}", run.outcome)
-            };
-            assert!(*step >= 1 && !reason.is_empty());
+            // dt = 50 on a fluid whose sound limit is ~0.7: the run's own checks stop it, at
+            // load (speeds that cross the interaction range in one step) or while stepping.
+            match &run.outcome {
+                Outcome::Unstable { step, reason, .. } => assert!(*step >= 1 && !reason.is_empty()),
+                Outcome::Failed { reason } => assert!(reason.contains("dt"), "run {k}: {reason}"),
+                other => panic!("run {k} at dt = 50 should be stopped, got {other:?}"),
+            }
         } else {
             assert_eq!(run.outcome, Outcome::Completed, "run {k}");
             for name in
@@ -97,7 +99,7 @@ fn a_sweep_is_measured_written_and_charted_and_a_failing_run_is_a_data_point() {
     }
     let csv = std::fs::read_to_string(dir.join("results.csv")).expect("csv");
     assert_eq!(csv.lines().count(), 1 + 1 + 6, "header, reference, runs");
-    assert!(csv.contains("unstable"));
+    assert!(csv.contains("unstable") || csv.contains("failed"), "the stopped run is a row");
     let pareto = &results.charts[0].pareto;
     assert!(!pareto.is_empty() && pareto.iter().all(|&i| results.runs[i].outcome.is_stable()));
 }
