@@ -25,6 +25,21 @@ EXPECTED = json.loads((HERE / "expected.json").read_text())
 sys.path.insert(0, str(HERE))
 
 
+def load_reproduce():
+    """This folder's reproduce.py, under its own name: the other papers' test files run in
+    the same pytest session and have a `reproduce` module of their own."""
+    import importlib.util
+
+    name = "rayleigh_benard_reproduce"
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(name, HERE / "reproduce.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("rayleigh-benard")
@@ -89,7 +104,7 @@ def test_dedalus_reference_nusselt_numbers():
 
 @pytest.fixture(scope="module")
 def kept():
-    import reproduce
+    reproduce = load_reproduce()
 
     return json.loads((HERE / "data" / "spam_runs.json").read_text()), reproduce
 
@@ -112,7 +127,7 @@ def test_difference_form_runs_all_stopped():
 
 
 def test_kelvin_voigt_theory_keeps_the_eps_half_layer_still():
-    import reproduce
+    reproduce = load_reproduce()
 
     curves = reproduce.theory_curves([1.0, 4.0, 30.0, 100.0])
     fluid, stiff = curves["0.5/0.0"], curves["0.5/0.083"]
