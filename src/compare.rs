@@ -131,15 +131,16 @@ impl CompareReport {
                 self.agreement_time_1e_8
             )),
         }
-        if let Some(rate) = self.separation_growth_rate {
-            out.push_str(&format!("  separation grows as exp({rate:.4} t)"));
-            match (self.lyapunov_exponent, self.lyapunov_uncertainty) {
-                (Some(l), Some(u)) => out.push_str(&format!(
-                    "; the MD twin's largest Lyapunov exponent is {l:.4} +- {u:.4} (ratio {:.3})\n",
-                    rate / l
-                )),
-                _ => out.push('\n'),
-            }
+        match (self.separation_growth_rate, self.lyapunov_exponent, self.lyapunov_uncertainty) {
+            (Some(rate), Some(l), Some(u)) => out.push_str(&format!(
+                "  separation grows as exp({rate:.4} t); the MD twin's largest Lyapunov exponent is {l:.4} +- {u:.4} (ratio {:.3})\n",
+                rate / l
+            )),
+            (Some(rate), _, _) => out.push_str(&format!("  separation grows as exp({rate:.4} t)\n")),
+            (None, Some(l), Some(u)) => out.push_str(&format!(
+                "  the MD twin's largest Lyapunov exponent is {l:.4} +- {u:.4} (the twins' separation stayed too small to fit a growth rate)\n"
+            )),
+            _ => {}
         }
         out.push_str(&format!(
             "  energy: E_MD = {:.12}, E_SPAM = {:.12}\n  offset E_SPAM - E_MD = {:.12}, predicted {:.12} (relative error {:.2e})\n",

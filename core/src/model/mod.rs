@@ -36,6 +36,23 @@ use crate::kernel::Lucy;
 use crate::{CoreError, Result};
 use serde::{Deserialize, Serialize};
 
+/// Where `T` fails to read `value`, and why, if it does.
+fn located_error<T: serde::de::DeserializeOwned>(value: &serde_json::Value) -> Option<(String, String)> {
+    serde_path_to_error::deserialize::<_, T>(value).err().map(|e| (e.path().to_string(), e.inner().to_string()))
+}
+
+/// serde's "invalid type: string \"abc\", expected f64" as "f64, got string \"abc\"" (what
+/// follows "expected" in our messages).
+fn reworded(inner: &str) -> String {
+    ["invalid type: ", "invalid value: ", ""]
+        .iter()
+        .find_map(|start| {
+            let (found, expected) = inner.strip_prefix(start)?.rsplit_once(", expected ")?;
+            Some(format!("{expected}, got {found}"))
+        })
+        .unwrap_or_else(|| inner.to_string())
+}
+
 /// Every model a scene can name in `model.kind`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
@@ -76,7 +93,32 @@ impl Model {
             }
             _ => {}
         }
-        Self::deserialize(value).map_err(|e| CoreError::invalid("model", format!("a model ({e})")))
+        Self::deserialize(value).map_err(|e| {
+            // The tagged enum buffers its content and so loses the path to the bad field: the
+            // variant's own type, read again without its tag, finds it.
+            let mut body = value.clone();
+            if let Some(map) = body.as_object_mut() {
+                map.remove("kind");
+            }
+            let located = match value.get("kind").and_then(|k| k.as_str()) {
+                Some("lucy") => located_error::<LucyModel>(&body),
+                Some("barotropic") => located_error::<BarotropicModel>(&body),
+                Some("eam") => located_error::<EamModel>(&body),
+                Some("continuum") => located_error::<ContinuumModel>(&body),
+                _ => None,
+            };
+            match located {
+                Some((path, inner)) if path != "." => CoreError::invalid(format!("model.{path}"), reworded(&inner)),
+                _ => {
+                    let inner = e.to_string();
+                    if inner.starts_with("unknown variant") {
+                        CoreError::invalid("model.kind", reworded(&inner))
+                    } else {
+                        CoreError::invalid("model", format!("a model ({inner})"))
+                    }
+                }
+            }
+        })
     }
 
     /// The model as JSON, as a scene file writes it.
