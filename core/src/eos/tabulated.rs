@@ -52,7 +52,7 @@ impl Tabulated {
             check_row(rho[k], p[k], (k > 0).then(|| (rho[k - 1], p[k - 1])))
                 .map_err(|m| CoreError::invalid(format!("tabulated EOS point {k}"), m))?;
         }
-        Ok(Self::build(rho, p, source))
+        Self::build(rho, p, source).finite()
     }
 
     /// Parses a two-column `rho P` table (`#` starts a comment, blank lines are skipped);
@@ -95,7 +95,7 @@ impl Tabulated {
                 format!("a tabulated EOS needs at least two `rho P` lines, found {}", rho.len()),
             ));
         }
-        Ok(Self::build(rho, p, name.to_string()))
+        Self::build(rho, p, name.to_string()).finite()
     }
 
     /// Reads a table file.
@@ -114,6 +114,27 @@ impl Tabulated {
     /// The table's pressures.
     pub fn pressures(&self) -> &[f64] {
         &self.p
+    }
+
+    /// The table, if its interpolant and its energy integral stay finite over its range (a
+    /// tiny first density under a finite pressure makes `P/rho^2`, and so `e`, overflow).
+    fn finite(self) -> Result<Self> {
+        let n = self.rho.len();
+        for k in 0..n {
+            let mid = if k + 1 < n { 0.5 * self.rho[k] + 0.5 * self.rho[k + 1] } else { self.rho[k] };
+            for rho in [self.rho[k], mid] {
+                let (p, e) = (self.pressure(rho), self.specific_energy(rho));
+                if !(p.is_finite() && e.is_finite() && self.slope[k].is_finite()) {
+                    return Err(CoreError::invalid(
+                        format!("tabulated EOS {}", self.source),
+                        format!(
+                            "a table whose interpolated P and e = integral P/rho^2 stay finite; at rho = {rho} (near point {k}) P = {p}, e = {e}: the densities are too small or the pressures too large for doubles"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(self)
     }
 
     fn build(rho: Vec<f64>, p: Vec<f64>, source: String) -> Self {
