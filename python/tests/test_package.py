@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import threading
 import time
@@ -141,7 +142,10 @@ def test_every_bad_scene_raises_what_the_cli_prints(cli: Path, tmp_path: Path, n
         sim = isomorph.Simulation(bad)
         sim.step(sim.scene.steps)
     assert expected in str(e.value)
-    assert str(e.value) == cli_error(cli, "run", str(bad), "--out", str(tmp_path / "o"))
+    # The CLI adds where it left the last good state; a Simulation writes no files.
+    cli_message = cli_error(cli, "run", str(bad), "--out", str(tmp_path / "o"))
+    cli_message = re.sub(r"; the last good state \(step \d+\) is in \S*last_good\.xyz$", "", cli_message)
+    assert str(e.value) == cli_message
 
 
 @pytest.mark.parametrize("name", sorted(p.name for p in (SCENES / "stages").glob("bad_*.json")))
