@@ -10,6 +10,8 @@ use super::spec::{ChartSpec, value_text};
 use super::{Group, StudyResults};
 use crate::plot::{plot_error, register_font, write_png};
 use isomorph_core::{CoreError, Result};
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use serde::Serialize;
 use std::path::Path;
@@ -138,6 +140,95 @@ fn bounds(points: impl Iterator<Item = (f64, f64)>) -> Option<((f64, f64), (f64,
 const WIDTH: u32 = 1000;
 const HEIGHT: u32 = 700;
 
+/// A chart's drawing context: `log10` or linear coordinates on both axes.
+type Chart<'a, 'b> = ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// What frames a chart: its caption, the axes' descriptions and scales, and the sizes that
+/// differ between a full chart and a panel of a stability map.
+struct Frame<'t> {
+    title: &'t str,
+    x_desc: String,
+    y_desc: String,
+    log_x: bool,
+    log_y: bool,
+    /// A panel (smaller text and margins) rather than a whole chart.
+    panel: bool,
+}
+
+impl<'t> Frame<'t> {
+    /// A frame whose axis descriptions say `(log)` where the axis is logarithmic.
+    fn new(title: &'t str, x: &str, y: &str, log_x: bool, log_y: bool) -> Self {
+        let desc = |name: &str, log: bool| if log { format!("{name} (log)") } else { name.to_string() };
+        Self { title, x_desc: desc(x, log_x), y_desc: desc(y, log_y), log_x, log_y, panel: false }
+    }
+
+    fn panel(self) -> Self {
+        Self { panel: true, ..self }
+    }
+
+    /// The chart on `area` over `x` and `y` (transformed coordinates), with its caption, mesh,
+    /// axis descriptions and tick labels in the values' own units.
+    fn draw<'a, 'b>(
+        &self,
+        area: &'a DrawingArea<BitMapBackend<'b>, Shift>,
+        x: std::ops::Range<f64>,
+        y: std::ops::Range<f64>,
+    ) -> Result<Chart<'a, 'b>> {
+        let (caption, margin, x_area, y_area, labels) =
+            if self.panel { (17, 10, 40, 70, 13) } else { (22, 15, 50, 80, 15) };
+        let mut chart = ChartBuilder::on(area)
+            .caption(self.title, ("sans-serif", caption))
+            .margin(margin)
+            .x_label_area_size(x_area)
+            .y_label_area_size(y_area)
+            .build_cartesian_2d(x, y)
+            .map_err(plot_error)?;
+        let (log_x, log_y) = (self.log_x, self.log_y);
+        let fx = |v: &f64| tick_text(*v, log_x);
+        let fy = |v: &f64| tick_text(*v, log_y);
+        chart
+            .configure_mesh()
+            .x_desc(self.x_desc.as_str())
+            .y_desc(self.y_desc.as_str())
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fy)
+            .label_style(("sans-serif", labels))
+            .draw()
+            .map_err(plot_error)?;
+        Ok(chart)
+    }
+}
+
+/// The legend of `chart`'s labelled series, at `position`.
+fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, position: SeriesLabelPosition, font: u32) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", font))
+        .position(position)
+        .draw()
+        .map_err(plot_error)
+}
+
+/// A `width x height` PNG at `path`, drawn by `draw` on a white canvas.
+fn png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<()>,
+) -> Result<()> {
+    register_font();
+    let mut buffer = vec![0u8; (width * height * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        draw(&root)?;
+        root.present().map_err(plot_error)?;
+    }
+    write_png(path, &buffer, width, height)
+}
+
 /// Draws every chart of `results`'s spec into `dir` and returns what each found.
 pub fn draw_charts(results: &StudyResults, dir: &Path) -> Result<Vec<ChartResult>> {
     let mut out = Vec::new();
@@ -256,28 +347,8 @@ fn error_cost(
     };
     let x0 = failed.iter().fold(x0, |m, c| m.min(c.log10()));
     let x1 = failed.iter().fold(x1, |m, c| m.max(c.log10()));
-    register_font();
-    let mut buffer = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buffer, (WIDTH, HEIGHT)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(plot_error)?;
-        let fx = |v: &f64| tick_text(*v, true);
-        chart
-            .configure_mesh()
-            .x_desc(format!("{x} (log)"))
-            .y_desc(format!("{y} (log)"))
-            .x_label_formatter(&fx)
-            .y_label_formatter(&fx)
-            .label_style(("sans-serif", 15))
-            .draw()
-            .map_err(plot_error)?;
+    png(path, WIDTH, HEIGHT, |root| {
+        let mut chart = Frame::new(title, x, y, true, true).draw(root, x0..x1, y0..y1)?;
         chart
             .draw_series(std::iter::once(PathElement::new(front_points.clone(), BLACK.mix(0.35).stroke_width(8))))
             .map_err(plot_error)?
@@ -305,17 +376,8 @@ fn error_cost(
         chart
             .draw_series(front_points.iter().map(|&p| Circle::new(p, 8, BLACK.stroke_width(2))))
             .map_err(plot_error)?;
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(plot_error)?;
-        root.present().map_err(plot_error)?;
-    }
-    write_png(path, &buffer, WIDTH, HEIGHT)?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight, 14)
+    })?;
     Ok(ChartResult { file: file.into(), kind: "error-cost".into(), curves: fits, pareto: front, skipped: None })
 }
 
@@ -337,12 +399,8 @@ fn stability_map(
     let cols = if count > 1 { 2 } else { 1 };
     let rows = count.div_ceil(cols);
     let height = (HEIGHT / 2).max(420) * rows as u32 + 60;
-    register_font();
-    let mut buffer = vec![0u8; (WIDTH * height * 3) as usize];
     let mut fits = Vec::new();
-    {
-        let root = BitMapBackend::with_buffer(&mut buffer, (WIDTH, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
+    png(path, WIDTH, height, |root| {
         let root = root.titled(title, ("sans-serif", 22)).map_err(plot_error)?;
         let areas = root.split_evenly((rows, cols));
         for ((label, list), area) in split.iter().zip(areas) {
@@ -394,24 +452,7 @@ fn stability_map(
             });
             let all = list.iter().filter_map(|r| point(r)).chain(lines.iter().flat_map(|l| l.1.iter().copied()));
             let Some(((x0, x1), (y0, y1))) = bounds(all) else { continue };
-            let mut chart = ChartBuilder::on(&area)
-                .caption(label, ("sans-serif", 17))
-                .margin(10)
-                .x_label_area_size(40)
-                .y_label_area_size(70)
-                .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(plot_error)?;
-            let fx = |v: &f64| tick_text(*v, log_x);
-            let fy = |v: &f64| tick_text(*v, true);
-            chart
-                .configure_mesh()
-                .x_desc(if log_x { format!("{x} (log)") } else { x.to_string() })
-                .y_desc(format!("{y} (log)"))
-                .x_label_formatter(&fx)
-                .y_label_formatter(&fy)
-                .label_style(("sans-serif", 13))
-                .draw()
-                .map_err(plot_error)?;
+            let mut chart = Frame::new(label, x, y, log_x, true).panel().draw(&area, x0..x1, y0..y1)?;
             let stable: Vec<(f64, f64)> =
                 list.iter().filter(|r| r.outcome.is_stable()).filter_map(|r| point(r)).collect();
             let unstable: Vec<(f64, f64)> =
@@ -441,18 +482,10 @@ fn stability_map(
                     .label(format!("predicted: {name}"))
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 12))
-                .position(SeriesLabelPosition::LowerLeft)
-                .draw()
-                .map_err(plot_error)?;
+            legend(&mut chart, SeriesLabelPosition::LowerLeft, 12)?;
         }
-        root.present().map_err(plot_error)?;
-    }
-    write_png(path, &buffer, WIDTH, height)?;
+        Ok(())
+    })?;
     Ok(ChartResult { file: file.into(), kind: "stability-map".into(), curves: fits, pareto: Vec::new(), skipped: None })
 }
 
@@ -490,29 +523,8 @@ fn line_chart(
     let Some(((x0, x1), (y0, y1))) = bounds(transformed.iter().flatten().copied()) else {
         return Err(CoreError::invalid(format!("chart {file}"), format!("runs with finite {x} and {}", ys.join(", "))));
     };
-    register_font();
-    let mut buffer = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buffer, (WIDTH, HEIGHT)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(plot_error)?;
-        let fx = |v: &f64| tick_text(*v, log_x);
-        let fy = |v: &f64| tick_text(*v, log_y);
-        chart
-            .configure_mesh()
-            .x_desc(if log_x { format!("{x} (log)") } else { x.to_string() })
-            .y_desc(if log_y { format!("{} (log)", ys.join(", ")) } else { ys.join(", ") })
-            .x_label_formatter(&fx)
-            .y_label_formatter(&fy)
-            .label_style(("sans-serif", 15))
-            .draw()
-            .map_err(plot_error)?;
+    png(path, WIDTH, HEIGHT, |root| {
+        let mut chart = Frame::new(title, x, &ys.join(", "), log_x, log_y).draw(root, x0..x1, y0..y1)?;
         // On a log axis a zero (a run that returned bit for bit, say) sits on the bottom edge.
         let zeros: Vec<(f64, String)> = series
             .iter()
@@ -540,16 +552,7 @@ fn line_chart(
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
             chart.draw_series(data.iter().map(|&p| Circle::new(p, 4, colour.filled()))).map_err(plot_error)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(plot_error)?;
-        root.present().map_err(plot_error)?;
-    }
-    write_png(path, &buffer, WIDTH, HEIGHT)?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft, 14)
+    })?;
     Ok(ChartResult { file: file.into(), kind: "line".into(), curves: fits, pareto: Vec::new(), skipped: None })
 }

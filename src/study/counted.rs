@@ -1,17 +1,31 @@
 //! An engine that counts its rate evaluations: the deterministic cost of a run (the same on
-//! any machine and thread count, unlike its wall-clock time).
+//! any machine and thread count, unlike its wall-clock time); and times what the engines'
+//! own term clocks leave out: the end-of-step upkeep (walls, the neighbour list's wrap and
+//! rebuild, shifting) and the energy samples (`observe`, a pair pass per thermo sample).
+//!
+//! Without these two, a small MD scene reported "other 75-98%": the list rebuilds run in
+//! `end_of_step`, after the engine's timed `compute_rates`, and cost as much as the forces.
 
 use isomorph_core::Result;
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TimeStepLimit};
 use isomorph_core::neighbourhood::Neighbourhood;
+use isomorph_core::run::Engine;
 use isomorph_core::state::ParticleState;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+/// The term name of the end-of-step upkeep.
+pub const UPKEEP: &str = "end of step (walls, list wrap and rebuilds)";
+/// The term name of the energy samples.
+pub const SAMPLES: &str = "energy samples";
 
 /// `inner` with every call passed through, and `compute_rates` counted.
 pub struct Counted<const D: usize> {
     inner: Box<dyn Dynamics<D> + Send>,
     evaluations: Arc<AtomicU64>,
+    upkeep: f64,
+    samples: f64,
 }
 
 impl<const D: usize> std::fmt::Debug for Counted<D> {
@@ -24,8 +38,15 @@ impl<const D: usize> Counted<D> {
     /// Wraps `inner`; the returned counter follows its evaluations.
     pub fn wrap(inner: Box<dyn Dynamics<D> + Send>) -> (Self, Arc<AtomicU64>) {
         let evaluations = Arc::new(AtomicU64::new(0));
-        (Self { inner, evaluations: Arc::clone(&evaluations) }, evaluations)
+        (Self { inner, evaluations: Arc::clone(&evaluations), upkeep: 0.0, samples: 0.0 }, evaluations)
     }
+}
+
+/// `engine` with its end-of-step upkeep and energy samples timed as terms of its own (for a
+/// run summary whose shares should add up); every number it computes is unchanged.
+pub fn timed<const D: usize>(engine: Engine<D>) -> Engine<D> {
+    let (counted, _) = Counted::wrap(engine.dynamics);
+    Engine { dynamics: Box::new(counted), description: engine.description, kind: engine.kind }
 }
 
 impl<const D: usize> Dynamics<D> for Counted<D> {
@@ -35,7 +56,10 @@ impl<const D: usize> Dynamics<D> for Counted<D> {
     }
 
     fn observe(&mut self, state: &mut ParticleState<D>) -> Result<Evaluation> {
-        self.inner.observe(state)
+        let start = Instant::now();
+        let result = self.inner.observe(state);
+        self.samples += start.elapsed().as_secs_f64();
+        result
     }
 
     fn evolves_specific_energy(&self) -> bool {
@@ -67,7 +91,10 @@ impl<const D: usize> Dynamics<D> for Counted<D> {
     }
 
     fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {
-        self.inner.end_of_step(state)
+        let start = Instant::now();
+        let result = self.inner.end_of_step(state);
+        self.upkeep += start.elapsed().as_secs_f64();
+        result
     }
 
     fn neighbour_builds(&self) -> u64 {
@@ -79,6 +106,11 @@ impl<const D: usize> Dynamics<D> for Counted<D> {
     }
 
     fn term_seconds(&self) -> Vec<(&'static str, f64)> {
-        self.inner.term_seconds()
+        let mut terms = self.inner.term_seconds();
+        if !terms.is_empty() {
+            terms.push((UPKEEP, self.upkeep));
+            terms.push((SAMPLES, self.samples));
+        }
+        terms
     }
 }

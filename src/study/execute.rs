@@ -3,7 +3,7 @@
 //! with its reason, not an error of the study.
 
 use super::counted::Counted;
-use super::lattice::{displacement_spectrum, viscous_decay};
+use super::lattice::{displacement_spectrum, mode_omega2, viscous_decay};
 use super::probe::{Expected, Fit, Probe, row_count};
 use super::spec::{Experiment, Study};
 use super::spectrum::{Variable, extreme_eigenvalues};
@@ -262,6 +262,20 @@ fn put(metrics: &mut BTreeMap<String, f64>, key: &str, value: f64) {
     }
 }
 
+/// The smooth-particle density of the initial state against the mass per volume it
+/// estimates (talk 2.3: "for h ~ 3 lattice spacings, error ~ 0.2%"): the mean summed
+/// density (`initial_density`) and its relative error (`density_sum_error`), for engines
+/// that sum one.
+fn density_sum_error<const D: usize>(sim: &Simulation<D>, metrics: &mut BTreeMap<String, f64>) {
+    let state = &sim.state;
+    let summed = state.density.iter().sum::<f64>() / state.len().max(1) as f64;
+    if summed > 0.0 {
+        let mass_per_volume = state.masses.iter().sum::<f64>() / sim.bx.volume();
+        put(metrics, "initial_density", summed);
+        put(metrics, "density_sum_error", (summed / mass_per_volume - 1.0).abs());
+    }
+}
+
 fn flatten<const D: usize>(v: &[isomorph_core::Vector<D>]) -> Vec<f64> {
     v.iter().flat_map(|x| x.iter().copied().collect::<Vec<f64>>()).collect()
 }
@@ -295,6 +309,12 @@ fn expected_before<const D: usize>(
                 .ok_or_else(|| CoreError::invalid("expected", "sound-speed needs a model with a sound speed"))?,
         ),
         "lattice-growth" => Some(displacement_spectrum(scene, lattice, &sim.bx)?.growth),
+        "lattice-mode-growth" => {
+            let k =
+                k.ok_or_else(|| CoreError::invalid("expected", "lattice-mode-growth needs a wave or row pattern"))?;
+            let omega2 = mode_omega2(scene, lattice, &sim.bx, &k, probe.spec().component.unwrap_or(0))?;
+            Some((-omega2).max(0.0).sqrt())
+        }
         "lattice-decay" => {
             let k = k.ok_or_else(|| CoreError::invalid("expected", "lattice-decay needs a wave or row pattern"))?;
             Some(viscous_decay(scene, lattice, &sim.bx, &k, probe.spec().component.unwrap_or(0))?)
@@ -327,6 +347,7 @@ fn execute_d<const D: usize>(
     let engine = Engine { dynamics: Box::new(counted), description, kind: engine.kind };
     let mut sim = Simulation::new(engine, scene.integrator, state, bx.clone());
     sim.measure()?;
+    density_sum_error(&sim, metrics);
     let (seeds, probe_spec) = match &study.spec.experiment {
         Experiment::Run { seed, probe } => (seed.as_slice(), probe.as_ref()),
         _ => (&[][..], None),

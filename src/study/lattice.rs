@@ -129,23 +129,31 @@ fn barotropic<const D: usize>(scene: &Scene, state: &ParticleState<D>) -> Result
     }
 }
 
-/// The spectrum of `Omega(k)` of the perfect lattice `state` of `scene` in `bx`.
-pub fn displacement_spectrum<const D: usize>(
-    scene: &Scene,
-    state: &ParticleState<D>,
-    bx: &SimulationBox<D>,
-) -> Result<LatticeSpectrum> {
-    let (h, pressure, core) = barotropic(scene, state)?;
-    let range = h.max(core.map_or(0.0, |c| c.sigma));
-    let nb = Neighbours::of(state, bx, h, range)?;
-    let (m, rho) = (nb.mass, nb.rho);
-    let p = |r: f64| pressure(r, rho) / (r * r);
-    let step = 1e-6 * rho;
-    let dp = (p(rho + step) - p(rho - step)) / (2.0 * step);
-    let p0 = p(rho);
-    let mut omega2_max = f64::NEG_INFINITY;
-    let mut omega2_min = f64::INFINITY;
-    for k in Neighbours::wave_vectors(state, bx) {
+/// The lattice sums of `Omega(k)` for one model on one perfect lattice.
+struct Dynamical<const D: usize> {
+    nb: Neighbours<D>,
+    core: Option<CoreSpec>,
+    /// `P/rho^2` at the lattice density, and its derivative in `rho`.
+    p0: f64,
+    dp: f64,
+}
+
+impl<const D: usize> Dynamical<D> {
+    fn of(scene: &Scene, state: &ParticleState<D>, bx: &SimulationBox<D>) -> Result<Self> {
+        let (h, pressure, core) = barotropic(scene, state)?;
+        let range = h.max(core.map_or(0.0, |c| c.sigma));
+        let nb = Neighbours::of(state, bx, h, range)?;
+        let rho = nb.rho;
+        let p = |r: f64| pressure(r, rho) / (r * r);
+        let step = 1e-6 * rho;
+        let dp = (p(rho + step) - p(rho - step)) / (2.0 * step);
+        let p0 = p(rho);
+        Ok(Self { nb, core, p0, dp })
+    }
+
+    /// `Omega(k)`: `omega^2` of the displacement modes with wave vector `k` are its eigenvalues.
+    fn omega(&self, k: &Vector<D>) -> Vec<Vec<f64>> {
+        let nb = &self.nb;
         let mut a = [[0.0; D]; D];
         let mut a_core = [[0.0; D]; D];
         for d in &nb.d {
@@ -154,7 +162,7 @@ pub fn displacement_spectrum<const D: usize>(
             let c = 1.0 - k.dot(d).cos();
             let w1 = nb.kernel.derivative_over_r_r2(r * r);
             let w2 = nb.kernel.second_derivative(r);
-            if let Some(cs) = core
+            if let Some(cs) = self.core
                 && r < cs.sigma
             {
                 let s = 1.0 - r * r / (cs.sigma * cs.sigma);
@@ -174,11 +182,29 @@ pub fn displacement_spectrum<const D: usize>(
                 }
             }
         }
-        let g = nb.gradient_symbol(&k);
-        let omega: Vec<Vec<f64>> = (0..D)
-            .map(|i| (0..D).map(|j| 2.0 * m * p0 * a[i][j] + rho * rho * dp * g[i] * g[j] + a_core[i][j] / m).collect())
-            .collect();
-        for v in symmetric_eigenvalues(omega) {
+        let g = nb.gradient_symbol(k);
+        let (m, rho) = (nb.mass, nb.rho);
+        (0..D)
+            .map(|i| {
+                (0..D)
+                    .map(|j| 2.0 * m * self.p0 * a[i][j] + rho * rho * self.dp * g[i] * g[j] + a_core[i][j] / m)
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// The spectrum of `Omega(k)` of the perfect lattice `state` of `scene` in `bx`.
+pub fn displacement_spectrum<const D: usize>(
+    scene: &Scene,
+    state: &ParticleState<D>,
+    bx: &SimulationBox<D>,
+) -> Result<LatticeSpectrum> {
+    let lattice = Dynamical::of(scene, state, bx)?;
+    let mut omega2_max = f64::NEG_INFINITY;
+    let mut omega2_min = f64::INFINITY;
+    for k in Neighbours::wave_vectors(state, bx) {
+        for v in symmetric_eigenvalues(lattice.omega(&k)) {
             omega2_max = omega2_max.max(v);
             omega2_min = omega2_min.min(v);
         }
@@ -187,8 +213,24 @@ pub fn displacement_spectrum<const D: usize>(
         omega_max: omega2_max.max(0.0).sqrt(),
         min_omega2: omega2_min,
         growth: (-omega2_min).max(0.0).sqrt(),
-        density: rho,
+        density: lattice.nb.rho,
     })
+}
+
+/// `Omega_cc(k)` of one displacement mode, wave vector `k` and polarisation `component`
+/// (an eigenvalue where the lattice's symmetry makes the polarisation an eigenvector, as
+/// for the row mode of a square lattice): `omega^2`, negative for a mode that grows at
+/// `sqrt(-omega^2)`. With no viscous damping of the mode (the two-pass operator on the row
+/// mode, where `G(k) = 0`), that is how a velocity seeded in it evolves.
+pub fn mode_omega2<const D: usize>(
+    scene: &Scene,
+    state: &ParticleState<D>,
+    bx: &SimulationBox<D>,
+    k: &Vector<D>,
+    component: usize,
+) -> Result<f64> {
+    let lattice = Dynamical::of(scene, state, bx)?;
+    Ok(lattice.omega(k)[component][component])
 }
 
 /// The decay rate of the velocity mode with wave vector `k` and polarisation `component`

@@ -20,7 +20,7 @@
 //! a key (`dt`). Results go to `results.csv`, `results.json` and the PNG charts ([`charts`]).
 
 pub mod charts;
-mod counted;
+pub mod counted;
 pub mod execute;
 pub mod lattice;
 pub mod output;

@@ -212,7 +212,8 @@ pub enum Expected {
     /// A number.
     Value(f64),
     /// A named prediction: `shear-decay` (`nu k^2`), `sound-speed` (`c`), `lattice-growth`
-    /// (`sqrt(-min omega^2)` of THEORY.md 16.1), `lattice-decay` (the viscous operator's rate
+    /// (`sqrt(-min omega^2)` of THEORY.md 16.1), `lattice-mode-growth` (`sqrt(max(0, -omega^2))`
+    /// of the probe's own mode, its wave vector and component), `lattice-decay` (the viscous operator's rate
     /// on the probe's lattice mode), `heat-sound-growth` (`((gamma-1)/(4 gamma)) omega (omega dt)^3`,
     /// velocity Verlet's anti-damping of heat-carrying sound, THEORY.md 10.1).
     Named(String),
@@ -274,7 +275,7 @@ impl ProbeSpec {
 
 /// The named predictions.
 pub const EXPECTED_NAMES: &[&str] =
-    &["shear-decay", "sound-speed", "lattice-growth", "lattice-decay", "heat-sound-growth"];
+    &["shear-decay", "sound-speed", "lattice-growth", "lattice-mode-growth", "lattice-decay", "heat-sound-growth"];
 
 /// A probe attached to a run: its pattern values over the initial positions and the samples.
 #[derive(Clone, Debug)]

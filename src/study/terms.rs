@@ -22,8 +22,10 @@ pub struct TermTimes {
     pub stepping: f64,
     /// Each term the engines timed, summed over stages, in the order first timed.
     pub terms: Vec<TermTime>,
-    /// Stepping time outside the timed terms: integration, list wrapping and rebuilds at the
-    /// end of steps, observation and output.
+    /// Stepping time outside the timed terms: integration, the run's checks, observers and
+    /// output, and handing work to the thread pool (with the list upkeep and energy samples
+    /// timed by [`super::counted::timed`]; without it they are here too, and on a small MD
+    /// scene they are most of it).
     pub other: f64,
 }
 
@@ -55,7 +57,13 @@ impl TermTimes {
             return None;
         }
         let mut parts: Vec<String> = self.terms.iter().map(|t| format!("{} {:.0}%", t.term, 100.0 * t.share)).collect();
-        parts.push(format!("other (integration, list upkeep, output) {:.0}%", 100.0 * self.other / self.stepping));
+        let upkeep_timed = self.terms.iter().any(|t| t.term == super::counted::UPKEEP);
+        let other = if upkeep_timed {
+            "other (integration, checks, output, thread hand-offs)"
+        } else {
+            "other (integration, list upkeep, energy samples, output)"
+        };
+        parts.push(format!("{other} {:.0}%", 100.0 * self.other / self.stepping));
         Some(format!("time by term: {}", parts.join(", ")))
     }
 }
