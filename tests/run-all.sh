@@ -22,6 +22,10 @@ cargo test --workspace --doc
 echo "== 3/3 validation checks (LAMMPS) and the papers' quick reproductions"
 "$PY" -m pytest -q validation/test_validation.py validation/test_ovito.py papers/*/test_*.py
 
+# --- issue 13 (studies): the three-codes study's quick check. The glob above reaches
+# papers/*/test_*.py only, not papers/studies/*/; this study runs LAMMPS, so it is pytest. ---
+"$PY" -m pytest -q papers/studies/three-codes/test_three_codes.py
+
 # --- issue 14: the Python package (python/) and the tour (tour/) ---
 # install.sh builds the wheel with maturin in the workspace's target/ (release profile, the
 # crates already compiled for the binary above are reused) and installs it into the venv;
