@@ -90,7 +90,8 @@ fn the_shear_wave_error_is_a_lattice_floor_plus_the_kernels_h_over_l_squared() {
 
 /// The viscous-operator study's headline: on the periodic lattice at rest the one-pass
 /// operator damps the velocity row mode at the lattice sums' rate (THEORY.md 8.6), the
-/// two-pass operator not at all (`G(k) = 0` there, 8.5), whatever the viscosity.
+/// two-pass operator not at all (`G(k) = 0` there, 8.5), whatever the viscosity (only rounding
+/// in `G` is left of it: the rates at eta = 0.3 and 3 agree to ~1e-7).
 #[test]
 fn the_one_pass_operator_damps_the_row_mode_at_its_lattice_rate_and_the_two_pass_does_not() {
     let mut spec = spec_of("viscous-operators", "decay.json");
@@ -108,10 +109,10 @@ fn the_one_pass_operator_damps_the_row_mode_at_its_lattice_rate_and_the_two_pass
         assert!(metric(&results, k, "probe_expected").abs() < 1e-12, "two-pass run {k}: G(k) = 0 on the row mode");
         assert!(rate.abs() < 0.01 * one_pass, "two-pass run {k} damps the row mode at {rate}");
     }
-    assert_eq!(
-        metric(&results, 2, "probe_rate").to_bits(),
-        metric(&results, 3, "probe_rate").to_bits(),
-        "the two-pass operator does nothing to the row mode, so its viscosity changes no bit of it"
+    let (low, high) = (metric(&results, 2, "probe_rate"), metric(&results, 3, "probe_rate"));
+    assert!(
+        ((low - high) / low).abs() < 1e-5,
+        "the two-pass operator does nothing to the row mode, so a 10x viscosity should not change its rate: {low}, {high}"
     );
 }
 
@@ -141,8 +142,8 @@ fn a_study_runs_term_times_include_list_upkeep_and_energy_samples() {
         "name": "terms", "scene": "lucy", "set": ["n=64", "steps=50"]
     }))
     .expect("a valid spec");
-    let results = run_study(&Study::new(spec, Path::new(".")).expect("study"), &StudyOptions { jobs: 1 }, &|_| {})
-        .expect("runs");
+    let results =
+        run_study(&Study::new(spec, Path::new(".")).expect("study"), &StudyOptions { jobs: 1 }, &|_| {}).expect("runs");
     let names: Vec<&str> = results.runs[0].terms.terms.iter().map(|t| t.term.as_str()).collect();
     for name in [isomorph::study::counted::UPKEEP, isomorph::study::counted::SAMPLES, "pair forces"] {
         assert!(names.contains(&name), "{name} in {names:?}");
