@@ -3,8 +3,13 @@
 //! own term clocks leave out: the end-of-step upkeep (walls, the neighbour list's wrap and
 //! rebuild, shifting) and the energy samples (`observe`, a pair pass per thermo sample).
 //!
-//! Without these two, a small MD scene reported "other 75-98%": the list rebuilds run in
-//! `end_of_step`, after the engine's timed `compute_rates`, and cost as much as the forces.
+//! Without these two, a small MD scene reported "other 63-98%": `end_of_step` runs after the
+//! engine's timed `compute_rates`, and there the list checks every particle's displacement
+//! (a rayon reduction, every step) and wraps and rebuilds when due (rayon again). On 64
+//! particles the arithmetic is nothing; each rayon call from the run's thread is a hand-off to
+//! the pool and back (futex wake-ups; `perf`: 40% of a run under `maintain`, 12% in the
+//! kernel's task switching), and on a loaded machine each hand-off waits for a core. Timed,
+//! the upkeep is 94% of such a run (load 7 on 2 cores) and "other" 0%.
 
 use isomorph_core::Result;
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TimeStepLimit};
