@@ -197,7 +197,7 @@ def charts(results: dict, out: Path) -> list[str]:
                 if colour is None:
                     colour = greens[k % len(greens)]
                     k += 1
-                rows = sorted(rows, key=lambda r: r[cost])
+                rows = sorted(rows, key=lambda r: -r["dt"])  # a curve joins its time steps in order
                 ax.plot([r[cost] for r in rows], [max(r[metric], 1e-17) for r in rows], line, marker=marker,
                         color=colour, label=name)
             ax.set_xscale("log")
@@ -248,7 +248,13 @@ def main(argv=None) -> int:
     p.add_argument("--dt", type=float, nargs="+", default=[0.1, 0.05, 0.025])
     p.add_argument("--tables", type=int, nargs="+", default=[300, 1000, 3000, 10000, 100000])
     p.add_argument("--no-charts", action="store_true")
+    p.add_argument("--replot", action="store_true", help="redraw the charts from --out/results.json only")
     args = p.parse_args(argv)
+    if args.replot:
+        results = json.loads((args.out / "results.json").read_text())
+        results["charts"] = charts(results, args.out)
+        write(results, args.out)
+        return 0
     binary = lc.find_binary(quiet=True)
     with tempfile.TemporaryDirectory(prefix="three-codes-") as tmp:
         results = study(binary, args.n, args.duration, args.dt, args.tables, Path(tmp))
