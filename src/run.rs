@@ -418,7 +418,9 @@ fn run_scene_d<const D: usize>(
             sample_last: true,
         };
         let description = engine.description.clone();
-        let mut sims = [Simulation::new(engine, stage.scene.integrator, state, bx.clone())];
+        // Timed by term, the end-of-step upkeep included, so the summary's "other" share is
+        // only what no term accounts for.
+        let mut sims = [Simulation::new(crate::study::counted::timed(engine), stage.scene.integrator, state, bx.clone())];
         if let Some((carry, _)) = &resumed {
             carry.restore(&mut sims[0])?;
         }
