@@ -27,6 +27,7 @@ pub mod output;
 pub mod probe;
 pub mod spec;
 pub mod spectrum;
+pub mod tensile;
 mod terms;
 
 pub mod cli;
