@@ -84,7 +84,7 @@ fn a_chain_in_tension_grows_at_the_closed_form_rate_and_the_core_cures_it() {
             // Compression is stable at both h, tension unstable. At the zone boundary the sines
             // vanish and, with h < 3a, Swegle's criterion is exact: omega^2 = 8 m p w''(a).
             // The fastest mode need not be there (at h = 2.5 the second neighbours' w'' > 0 and
-            // the stabilising dp/drho term move it to 0.75-0.9 pi/a).
+            // the stabilising dp/drho term move it as far in as 0.625 pi/a at rho0 = 1.5).
             assert_eq!(closed_form > ROUNDING, p < 0.0, "{:?}", r.values);
             let zone = chain.omega2(std::f64::consts::PI, p, 1.0);
             if let Some(nearest) = chain.zone_boundary_nearest(p) {
