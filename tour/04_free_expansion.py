@@ -130,14 +130,53 @@ back_entropy = np.array([r[1] for r in results])
 for n, (e, ds, _) in zip(trips, results):
     print(f"out {n:5d} steps and back: largest position error {e:.2e}, entropy left {ds:+.3f}")
 
+# %% [markdown]
+# ## The bit-reversible integrator
+#
+# Levesque and Verlet (1993) made the leapfrog exactly reversible by doing it in integers:
+# positions and velocities live on a grid ($2^{-40}$ box lengths here), the accelerations are
+# rounded onto it, and integer addition never rounds. The map is then a bijection whose
+# inverse is itself with the velocities negated, so reversing them must bring back the start
+# *bit for bit*, however chaotic the flow (`integrator: "reversible-leapfrog"`,
+# `core/src/integrator/reversible.rs`; the study `papers/studies/reversible/` runs it to
+# $10^4 + 10^4$ steps). The integers are made at the first step, which rounds the lattice onto
+# the grid, so the start we return to is the state after that step.
+
+# %%
+reversible = scene.set("integrator", "reversible-leapfrog")
+
+
+def exact_round_trip(steps):
+    s = isomorph.Simulation(reversible)
+    s.step(1)  # the positions on the integer grid
+    start_r, start_v, start_s = s.positions, s.velocities, entropies(s)[0]
+    s.step(steps)
+    s.velocities = -s.velocities
+    s.step(steps)
+    d = s.positions - start_r
+    d -= L * np.round(d / L)
+    same_bits = bool(np.array_equal(s.positions, start_r) and np.array_equal(s.velocities, -start_v))
+    return float(np.max(np.abs(d))), same_bits, entropies(s)[0] - start_s
+
+
+exact = [exact_round_trip(n) for n in trips]
+exact_errors = np.array([e[0] for e in exact])
+for n, (e, same, ds) in zip(trips, exact):
+    print(f"reversible leapfrog, out {n:5d} steps and back: largest position error {e:.1e}, "
+          f"every bit of positions and velocities back: {same}, entropy left {ds:+.3f}")
+
 fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.8))
-a.semilogy(np.array(trips) * sim.dt, np.maximum(errors, 1e-17), "o-")
-a.set(xlabel="time out before the reversal", ylabel="max |r(back) - r(0)| (lattice units)",
-      title="reversal error grows exponentially")
+FLOOR = 1e-17  # where an exact zero is drawn on the log axis
+a.semilogy(np.array(trips) * sim.dt, np.maximum(errors, FLOOR), "o-", label="velocity Verlet (floating point)")
+a.semilogy(np.array(trips) * sim.dt, np.maximum(exact_errors, FLOOR), "s--",
+           label=f"reversible leapfrog (integers): exactly 0, drawn at {FLOOR:g}")
+a.set(xlabel="time out before the reversal (h/c0)", ylabel="max |r(back) - r(start)| (lattice units)",
+      title="return error after n steps out and n back")
+a.legend(fontsize=8)
 r_last = results[-1][2].wrapped_positions()
 b.plot(r_last[:, 0], r_last[:, 1], "k.", ms=2)
 b.set(xlim=(0, L[0]), ylim=(0, L[1]), xlabel="x", ylabel="y", aspect="equal",
-      title=f"after {trips[-1]} steps out and {trips[-1]} back")
+      title=f"velocity Verlet: {trips[-1]} steps out and {trips[-1]} back")
 plt.tight_layout()
 plt.show()
 
@@ -148,7 +187,9 @@ plt.show()
 # $\ln 4$ and stays: almost every microstate of the expanded gas leads forward to more
 # expanded gas, and the rare ones that lead back into the corner must be hit with a precision
 # that chaos (round-off growing exponentially) destroys: here an excursion of 2000 steps
-# still comes back, one of 3200 steps (t = 160) no longer does.
+# still comes back, one of 3200 steps (t = 160) no longer does. An integrator that never
+# rounds (the integer leapfrog) brings every excursion back bit for bit: the failure to
+# return is the amplification of round-off, not something in the equations.
 # Irreversibility is a statement about coarse-grained states and unstable trajectories, not
 # about the equations.
 
@@ -158,3 +199,5 @@ assert np.all(np.abs(gain - expected) < 0.06), (gain, expected)
 assert errors[0] < 1e-8 and abs(back_entropy[0]) < 1e-3, (errors[0], back_entropy[0])
 assert errors[-1] > 1.0 and back_entropy[-1] > 0.5 * np.log(4), (errors, back_entropy)
 assert np.all(np.diff(np.log10(np.maximum(errors, 1e-17)))[1:] > -1), errors
+assert all(same for _, same, _ in exact) and np.all(exact_errors == 0.0), exact
+assert np.all(np.abs([ds for _, _, ds in exact]) < 1e-12), exact

@@ -20,38 +20,82 @@
 #    negative modulus, and particles clump in pairs and strings within a few sound times. The
 #    same fluid under compression rearranges (a square lattice is not a 2D fluid's stable
 #    arrangement) but its particles keep their distance.
+#
+# The time-step points come from the study command (`isomorph.study`, the library behind
+# `isomorph study`): a sweep of dt, and the bisection for the largest stable dt of the study
+# in `papers/studies/stability/` (its README states what it found; `papers/studies/integrators/`
+# measures the orders of the integrators the same way).
 
 # %%
+import csv
+import json
+from pathlib import Path
+
 import matplotlib.pyplot as plt
 import numpy as np
 
 import isomorph
 
+ROOT = Path.cwd()
+while not (ROOT / "papers").is_dir():
+    ROOT = ROOT.parent
+STUDIES = ROOT / "papers" / "studies"
+
 base = isomorph.Scene.builtin("lucy").with_overrides({"n": 256, "temperature": 0.3, "output.thermo_every": 5,
                                                       "output.max_relative_energy_drift": 0.05})
 dts = [0.025, 0.05, 0.1, 0.2, 0.4, 0.8, 1.2, 1.6]
-drift, blew_up = [], []
-for dt in dts:
-    sim = isomorph.Simulation(base.set("dt", dt))
-    t_end, failed = 80.0, None
-    try:
-        while sim.time < t_end - 1e-9:
-            sim.step(max(1, round(4 / dt)))
-    except isomorph.errors.UnstableError as e:
-        failed = e
-    drift.append(sim.max_relative_energy_drift)
-    blew_up.append(failed is not None)
-    print(f"dt = {dt:5}: largest relative energy drift {sim.max_relative_energy_drift:.2e}"
-          + (f"  -> stopped: {str(failed)[:90]}..." if failed else ""))
-drift = np.array(drift)
+sweep = isomorph.study(scene=base, vary={"dt": dts}, duration=80, jobs=1)
+drift = np.array([r["metrics"].get("energy_drift", np.nan) for r in sweep["runs"]])
+blew_up = [r["outcome"]["status"] != "completed" for r in sweep["runs"]]
+for dt, r in zip(dts, sweep["runs"]):
+    print(f"dt = {dt:5}: " + (f"largest relative energy drift {r['metrics']['energy_drift']:.2e}"
+                              if r["outcome"]["status"] == "completed"
+                              else f"stopped at step {r['outcome']['step']}: {r['outcome']['reason'][:80]}..."))
 
 fig, ax = plt.subplots(figsize=(6.5, 4))
 ok = ~np.array(blew_up)
 ax.loglog(np.array(dts)[ok], drift[ok], "o-", label="run completed (t = 80)")
-ax.loglog(np.array(dts)[~ok], drift[~ok], "rx", ms=10, label="stopped: drift above 5 %")
+ax.loglog(np.array(dts)[~ok], np.full((~ok).sum(), 0.05), "rx", ms=10, label="stopped: drift above 5 %")
 ax.loglog(dts[:4], drift[1] * (np.array(dts[:4]) / dts[1]) ** 2, "k--", label=r"$\propto dt^2$")
 ax.set(xlabel="time step dt (h/c0 units, h = 3)", ylabel="max relative energy drift",
-       title=f"Lucy fluid, N = {sim.n}, kT = 0.3: velocity Verlet")
+       title=f"Lucy fluid, N = {sweep['runs'][0]['metrics']['n_particles']:.0f}, kT = 0.3: velocity Verlet")
+ax.legend(fontsize=8)
+plt.show()
+
+# %% [markdown]
+# ## How large a time step?
+#
+# The study `papers/studies/stability/lucy.json` bisects, for each integrator and temperature,
+# the largest dt at which a 100-particle Lucy fluid covers t = 20 with its energy within 1 %,
+# and sets it against two predictions: the run loop's sound rule $0.25\,h/c$ and the
+# integrator's linear bound $2/\omega_{max}$ ($2.83/\omega_{max}$ for RK4), with
+# $\omega_{max}$ the fastest frequency of the lattice (from the engine's own Hessian). We run
+# it again here for velocity Verlet and RK4 and check that we find the numbers the study keeps.
+
+# %%
+spec = json.loads((STUDIES / "stability" / "lucy.json").read_text())
+spec["name"] += "-tour"
+spec["axes"][0]["values"] = ["velocity-verlet", "rk4"]
+Path("stability.json").write_text(json.dumps(spec, indent=1))
+stability = isomorph.study("stability.json", jobs=1)
+kept = {(g["integrator"], float(g["temperature"])): float(g["largest_stable"])
+        for g in csv.DictReader(open(STUDIES / "stability" / "lucy" / "groups.csv"))}
+limits = {}
+for g in stability["groups"]:
+    key = (g["values"]["integrator"], g["values"]["temperature"])
+    limits[key] = (g["largest_stable"], g["metrics"]["sound_limit"], g["metrics"]["oscillation_bound"])
+    print(f"{key[0]:16} kT = {key[1]:5}: largest stable dt {g['largest_stable']:.3f} (the study kept {kept[key]:.3f}); "
+          f"0.25 h/c = {g['metrics']['sound_limit']:.3f}, linear bound {g['metrics']['oscillation_bound']:.3f}")
+
+temperatures = sorted({k[1] for k in limits})
+fig, ax = plt.subplots(figsize=(6.5, 4))
+for j, name in enumerate(["velocity-verlet", "rk4"]):
+    ax.loglog(temperatures, [limits[(name, T)][0] for T in temperatures], "o-", color=f"C{j}",
+              label=f"{name}: largest stable dt")
+    ax.axhline(limits[(name, temperatures[0])][2], color=f"C{j}", ls=":",
+               label=f"{name}: linear bound {'2.83' if name == 'rk4' else '2'}/$\\omega_{{max}}$")
+ax.loglog(temperatures, [limits[("velocity-verlet", T)][1] for T in temperatures], "k--", label="0.25 h/c (the run loop's rule)")
+ax.set(xlabel="kT (initial)", ylabel="time step dt (h/c0 units)", title="Lucy fluid, N = 100: where the time step fails")
 ax.legend(fontsize=8)
 plt.show()
 
@@ -125,6 +169,11 @@ plt.show()
 # tension into attraction. Always check what the particles do, not only the energy.
 
 # %%
+assert all(limits[k][0] == kept[k] for k in limits), {k: (limits[k][0], kept[k]) for k in limits}  # the study's numbers
+vv = [limits[("velocity-verlet", T)] for T in temperatures]
+assert 0.8 < vv[0][0] / vv[0][2] < 0.9, vv[0]  # cold: the lattice bound predicts the limit
+assert all(a[0] > b[0] for a, b in zip(vv, vv[1:])), vv  # hotter fluids need smaller steps
+assert all(stable > sound for stable, sound, _ in vv), vv  # the sound rule is safe
 assert drift[1] < 1e-3 and drift[0] < drift[1] < drift[2], drift
 assert 2.5 < drift[2] / drift[1] < 6, drift[2] / drift[1]  # second order: x4 per doubling of dt
 assert blew_up[-1] and not any(blew_up[:3]), blew_up

@@ -226,6 +226,22 @@ def export_lammps(scene: SceneArg, out: PathLike | None = None, *, set: Override
     """``isomorph export-lammps --json`` (default ``out``: ``lammps``)."""
 def run(scene: SceneArg, out: PathLike | None = None, *, set: Overrides = None) -> dict[str, Any]:
     """``isomorph run --json``: runs every stage, writes into ``out`` (default ``out``)."""
+def study(
+    spec: PathLike | None = None,
+    *,
+    scene: SceneArg | None = None,
+    vary: Mapping[str, Any] | Sequence[str] | str | None = None,
+    set: Overrides = None,
+    duration: float | None = None,
+    reference: Overrides = None,
+    bisect: str | tuple[str, float, float] | None = None,
+    jobs: int | None = None,
+    out: PathLike | None = None,
+) -> dict[str, Any]:
+    """``isomorph study --json``: a spec file, or a sweep of ``scene`` over ``vary``
+    (``{key: [values]}`` or ``"KEY=V1,V2"`` strings), each run ``duration`` long, against a
+    ``reference`` run or bisecting ``bisect`` (``"dt=0.1..8"``). With ``out``, also writes the
+    command's files (listed under ``files``)."""
 def read_extxyz(path: PathLike, dimension: int = 2) -> list[dict[str, Any]]:
     """Every frame: ``positions``, ``velocities``, ``masses``, ``density``,
     ``specific_energy``, ``time``, ``step``, ``box``."""

@@ -245,6 +245,21 @@ fn scene_of(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Scene> {
     guarded(py, || session::scene_by_name_or_file(&text))
 }
 
+/// The scene a command's `scene` and `set` arguments mean: `scene` as `scene_of` takes it,
+/// after `leading` (items the call itself adds, such as `engine=md`) and then the overrides
+/// `set` (as `overrides_of` reads them), applied as the command line applies `--set`.
+fn scene_with(
+    py: Python<'_>,
+    scene: &Bound<'_, PyAny>,
+    leading: Vec<String>,
+    set: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Scene> {
+    let base = scene_of(py, scene)?;
+    let mut items = leading;
+    items.extend(overrides_of(py, set)?);
+    guarded(py, || base.with_overrides(&items))
+}
+
 fn engine_kind(kind: EngineKind) -> &'static str {
     match kind {
         EngineKind::Md => "md",
@@ -561,13 +576,8 @@ impl PySimulation {
         engine: Option<&str>,
         set: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let base = scene_of(py, scene)?;
-        let mut items = Vec::new();
-        if let Some(kind) = engine {
-            items.push(format!("engine={kind}"));
-        }
-        items.extend(overrides_of(py, set)?);
-        let scene = if items.is_empty() { base } else { guarded(py, || base.with_overrides(&items))? };
+        let engine = engine.map(|kind| format!("engine={kind}")).into_iter().collect();
+        let scene = scene_with(py, scene, engine, set)?;
         let built = detached(py, || AnySession::new(&scene, None))?;
         Ok(Self { session: Mutex::new(built), scene, broken: None })
     }
@@ -972,10 +982,8 @@ fn lyapunov(
     set: Option<&Bound<'_, PyAny>>,
     out: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Py<PyAny>> {
-    let base = scene_of(py, scene)?;
-    let items = overrides_of(py, set)?;
     let out = out.map(|o| path_of(py, o)).transpose()?;
-    let scene = guarded(py, || base.with_overrides(&items))?;
+    let scene = scene_with(py, scene, Vec::new(), set)?;
     let options = LyapunovOptions { initial_separation: d0, renormalise_every: every, ..Default::default() };
     let report = detached(py, || {
         let report = isomorph::lyapunov::lyapunov(&scene, &options, &mut |_| {})?;
@@ -1077,10 +1085,8 @@ fn export_lammps(
     out: Option<&Bound<'_, PyAny>>,
     set: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Py<PyAny>> {
-    let base = scene_of(py, scene)?;
-    let items = overrides_of(py, set)?;
     let out = out.map(|o| path_of(py, o)).transpose()?.unwrap_or_else(|| PathBuf::from("lammps"));
-    let scene = guarded(py, || base.with_overrides(&items))?;
+    let scene = scene_with(py, scene, Vec::new(), set)?;
     let report = detached(py, || isomorph::lammps::export_lammps(&scene, &out))?;
     report_to_py(py, &report)
 }
@@ -1096,12 +1102,96 @@ fn run(
     out: Option<&Bound<'_, PyAny>>,
     set: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Py<PyAny>> {
-    let base = scene_of(py, scene)?;
-    let items = overrides_of(py, set)?;
     let out = out.map(|o| path_of(py, o)).transpose()?.unwrap_or_else(|| PathBuf::from("out"));
-    let scene = guarded(py, || base.with_overrides(&items))?;
+    let scene = scene_with(py, scene, Vec::new(), set)?;
     let summary = detached(py, || isomorph::run::run_scene(&scene, &out, &mut |_| {}))?;
     report_to_py(py, &summary)
+}
+
+/// `isomorph study`: a study spec file (`spec`), or a sweep of `scene` (a `Scene`, a scene
+/// file or a built-in name) over the axes `vary`, with the overrides `set` on the base scene,
+/// each run lasting `duration` time units, compared with a `reference` run (overrides, as
+/// `set`), or a bisection `bisect` for the largest stable value of a key (`"dt=0.1..8"` or
+/// `("dt", 0.1, 8)`). `vary` is a dict `{key: [values]}` (or `{key: "V1,V2"}`) or a list of
+/// `"KEY=V1,V2,..."` strings. `jobs` runs at a time (default: the thread count; every number
+/// but the wall-clock ones is the same for any value). Returns `results.json` as a dict
+/// (`runs`, `groups`, `references`, ...); with `out`, also writes the command's files
+/// (`results.csv`, `results.json`, `groups.csv`, the charts, whose fits then fill `charts`)
+/// and lists them under `files`.
+#[pyfunction]
+#[pyo3(signature = (spec = None, *, scene = None, vary = None, set = None, duration = None, reference = None,
+                    bisect = None, jobs = None, out = None))]
+#[allow(clippy::too_many_arguments)]
+fn study(
+    py: Python<'_>,
+    spec: Option<&Bound<'_, PyAny>>,
+    scene: Option<&Bound<'_, PyAny>>,
+    vary: Option<&Bound<'_, PyAny>>,
+    set: Option<&Bound<'_, PyAny>>,
+    duration: Option<f64>,
+    reference: Option<&Bound<'_, PyAny>>,
+    bisect: Option<&Bound<'_, PyAny>>,
+    jobs: Option<usize>,
+    out: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Py<PyAny>> {
+    use isomorph::study::cli::{StudyArgs, study_of};
+    use isomorph::study::{Study, StudyOptions, output::write_results, run_study};
+    let scene_object = scene
+        .filter(|s| s.cast::<PyScene>().is_ok())
+        .map(|s| s.cast::<PyScene>().map(|s| s.get().inner.clone()))
+        .transpose()?;
+    let scene_name = match (scene, &scene_object) {
+        (Some(_), Some(_)) => Some(isomorph::scenes::NAMES[0].to_string()),
+        (Some(s), None) => Some(path_of(py, s)?.display().to_string()),
+        (None, _) => None,
+    };
+    let bisect = match bisect {
+        None => None,
+        Some(b) if b.is_none() => None,
+        Some(b) => match b.extract::<String>() {
+            Ok(text) => Some(text),
+            Err(_) => {
+                let (key, low, high): (String, f64, f64) =
+                    b.extract().map_err(|_| invalid(py, "bisect", "\"KEY=LOW..HIGH\" or a tuple (key, low, high)"))?;
+                Some(format!("{key}={low}..{high}"))
+            }
+        },
+    };
+    if jobs == Some(0) {
+        return Err(invalid(py, "--jobs", "at least 1, got 0"));
+    }
+    let args = StudyArgs {
+        spec: spec.filter(|s| !s.is_none()).map(|s| path_of(py, s)).transpose()?,
+        scene: scene_name,
+        vary: overrides_of(py, vary)?,
+        // With a Scene object the overrides go on it, not on the scene `study_of` is given.
+        set: if scene_object.is_some() { Vec::new() } else { overrides_of(py, set)? },
+        duration,
+        reference: overrides_of(py, reference)?,
+        bisect,
+        jobs,
+        out: out.map(|o| path_of(py, o)).transpose()?.unwrap_or_default(),
+        json: true,
+    };
+    let write = out.is_some();
+    let mut study = guarded(py, || study_of(&args))?;
+    if let Some(base) = scene_object {
+        // `study_of` builds the spec around a scene it can name; the Scene object given
+        // replaces it, and the study is checked again around it.
+        let mut spec = study.spec;
+        spec.scene = base.to_value();
+        spec.set = overrides_of(py, set)?;
+        study = guarded(py, || Study::new(spec, &base.base_dir))?;
+    }
+    let options = StudyOptions { jobs: jobs.unwrap_or_else(|| StudyOptions::default().jobs) };
+    let (results, files) = detached(py, || {
+        let mut results = run_study(&study, &options, &|_| {})?;
+        let files = if write { write_results(&mut results, &args.out)? } else { Vec::new() };
+        Ok((results, files))
+    })?;
+    let value = report_to_py(py, &results)?;
+    value.bind(py).set_item("files", files)?;
+    Ok(value)
 }
 
 /// Every frame of an extended-XYZ file (`dimension` 1, 2 or 3), read with the checked
@@ -1190,6 +1280,7 @@ fn _isomorph(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fields, m)?)?;
     m.add_function(wrap_pyfunction!(export_lammps, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(study, m)?)?;
     m.add_function(wrap_pyfunction!(read_extxyz, m)?)?;
     m.add_function(wrap_pyfunction!(lucy_kernel, m)?)?;
     m.add_function(wrap_pyfunction!(set_threads, m)?)?;

@@ -338,25 +338,39 @@ def test_time_step_refusal_and_the_drift_limit(cli: Path, tmp_path: Path) -> Non
 
 
 def test_the_gil_is_released_while_stepping() -> None:
-    sim = isomorph.Simulation("lucy", set={"n": 1600})
-    ticks = []
-    stop = threading.Event()
+    """Another thread runs Python while a step is inside Rust, and sees it there: reading the
+    simulation then fails with PyO3's borrow error, because the step holds it mutably. With
+    the GIL held through a step, the other thread could run only between steps, when nothing
+    is borrowed, and would never see the error. No timing threshold: the main thread steps
+    until the other thread has seen a step from inside (at most 2000 calls)."""
+    sim = isomorph.Simulation("lucy", set={"n": 400})
+    seen_inside, done = threading.Event(), threading.Event()
+    unexpected: list[BaseException] = []
 
-    def tick() -> None:
-        while not stop.is_set():
-            ticks.append(time.perf_counter())
-            time.sleep(0.001)
+    def probe() -> None:
+        while not done.is_set():
+            try:
+                sim.step_count
+            except RuntimeError as e:
+                if "borrowed" not in str(e):
+                    unexpected.append(e)
+                seen_inside.set()
+                return
+            time.sleep(0.0002)
 
-    t = threading.Thread(target=tick)
+    t = threading.Thread(target=probe)
     t.start()
-    started = time.perf_counter()
-    sim.step(300)
-    ended = time.perf_counter()
-    stop.set()
-    t.join()
-    during = [x for x in ticks if started < x < ended]
-    # With the GIL held the other thread could not tick at all while Rust stepped.
-    assert len(during) >= 10, (len(during), ended - started)
+    calls = 0
+    try:
+        while not seen_inside.is_set() and calls < 2000:
+            sim.step(20)
+            calls += 1
+    finally:
+        done.set()
+        t.join()
+    assert not unexpected, unexpected
+    assert seen_inside.is_set(), f"no other thread ran during {calls} calls of step(20)"
+    assert sim.step_count == 20 * calls
 
 
 def test_a_panic_arrives_as_internal_error() -> None:
@@ -444,6 +458,37 @@ def test_export_lammps_and_run(tmp_path: Path) -> None:
     assert summary["steps"] == 20 and (tmp_path / "run" / "final.xyz").exists()
     staged = isomorph.run(staged_scene(), tmp_path / "staged", set=None)
     assert [s["name"] for s in staged["stages"]] == ["first", "second"] and staged["steps"] == 20
+
+
+def test_study_finds_what_the_cli_finds(cli: Path, tmp_path: Path) -> None:
+    """A bisection sweep as a function and as `isomorph study`: the same runs, outcomes and
+    stability limits (every number but the wall-clock ones is the same for any job count)."""
+    args = {"scene": "lucy", "set": {"n": 100}, "vary": {"temperature": [0.03, 3.0]}, "duration": 10}
+    ours = isomorph.study(**args, bisect="dt=0.05..4", jobs=1)
+    assert ours["files"] == [] and not (tmp_path / "cli").exists()
+    r = subprocess.run([str(cli), "study", "--scene", "lucy", "--set", "n=100", "--vary", "temperature=0.03,3",
+                        "--duration", "10", "--bisect", "dt=0.05..4", "--jobs", "2", "--json",
+                        "--out", str(tmp_path / "cli")], capture_output=True, text=True, check=True)
+    theirs = json.loads(r.stdout)
+    limits = [(g["values"], g["largest_stable"], g["smallest_unstable"]) for g in ours["groups"]]
+    assert limits == [(g["values"], g["largest_stable"], g["smallest_unstable"]) for g in theirs["groups"]]
+    assert len(limits) == 2 and limits[0][1] > limits[1][1] > 0  # the hot fluid needs the smaller dt
+    assert [(x["overrides"], x["outcome"]) for x in ours["runs"]] == [(x["overrides"], x["outcome"]) for x in theirs["runs"]]
+    # a Scene object and a tuple bisection give the same; `out` writes the command's files
+    scene = isomorph.Scene.builtin("lucy").set("n", 100)
+    again = isomorph.study(scene=scene, vary=["temperature=0.03,3"], duration=10, bisect=("dt", 0.05, 4),
+                           out=tmp_path / "py")
+    assert [(g["largest_stable"], g["smallest_unstable"]) for g in again["groups"]] == [l[1:] for l in limits]
+    assert {Path(f).name for f in again["files"]} >= {"results.csv", "results.json", "groups.csv"}
+    spec = tmp_path / "missing.json"
+    with pytest.raises(errors.FileError) as e:
+        isomorph.study(spec)
+    assert str(e.value) == cli_error(cli, "study", str(spec))
+    with pytest.raises(errors.InvalidInputError) as e:
+        isomorph.study(scene="lucy", vary="temperature")
+    assert str(e.value) == cli_error(cli, "study", "--scene", "lucy", "--vary", "temperature")
+    with pytest.raises(errors.InvalidInputError, match="at least 1"):
+        isomorph.study(scene="lucy", jobs=0)
 
 
 def test_kernel_and_threads() -> None:
