@@ -466,7 +466,7 @@ def test_study_finds_what_the_cli_finds(cli: Path, tmp_path: Path) -> None:
     args = {"scene": "lucy", "set": {"n": 100}, "vary": {"temperature": [0.03, 3.0]}, "duration": 10}
     ours = isomorph.study(**args, bisect="dt=0.05..4", jobs=1)
     assert ours["files"] == [] and not (tmp_path / "cli").exists()
-    r = subprocess.run([str(cli), "study", "--scene", "lucy", "--set", "n=100", "--vary", "temperature=0.03,3",
+    r = subprocess.run([str(cli), "study", "--scene", "lucy", "--set", "n=100", "--vary", "temperature=0.03,3.0",
                         "--duration", "10", "--bisect", "dt=0.05..4", "--jobs", "2", "--json",
                         "--out", str(tmp_path / "cli")], capture_output=True, text=True, check=True)
     theirs = json.loads(r.stdout)
@@ -476,7 +476,7 @@ def test_study_finds_what_the_cli_finds(cli: Path, tmp_path: Path) -> None:
     assert [(x["overrides"], x["outcome"]) for x in ours["runs"]] == [(x["overrides"], x["outcome"]) for x in theirs["runs"]]
     # a Scene object and a tuple bisection give the same; `out` writes the command's files
     scene = isomorph.Scene.builtin("lucy").set("n", 100)
-    again = isomorph.study(scene=scene, vary=["temperature=0.03,3"], duration=10, bisect=("dt", 0.05, 4),
+    again = isomorph.study(scene=scene, vary=["temperature=0.03,3.0"], duration=10, bisect=("dt", 0.05, 4),
                            out=tmp_path / "py")
     assert [(g["largest_stable"], g["smallest_unstable"]) for g in again["groups"]] == [l[1:] for l in limits]
     assert {Path(f).name for f in again["files"]} >= {"results.csv", "results.json", "groups.csv"}
