@@ -19,14 +19,19 @@ cargo fmt --all --check
 cargo test --workspace --all-targets
 cargo test --workspace --doc
 
+# --- issue 14: the Python package is built and installed into the venv here, before the
+# papers' quick checks, because papers/free-expansion and papers/water-column run their
+# reproduce.py on it (no binary). It was built after them, in the block below; moving it
+# costs no time (the wheel's crates and the binary's are the same either way).
+echo "== python package (maturin build, installed into the validation venv)"
+bash python/install.sh "$PY"
+
 echo "== 3/3 validation checks (LAMMPS) and the papers' quick reproductions"
 "$PY" -m pytest -q validation/test_validation.py validation/test_ovito.py papers/*/test_*.py
 
 # --- issue 14: the Python package (python/) and the tour (tour/) ---
-# install.sh builds the wheel with maturin in the workspace's target/ (release profile, the
-# crates already compiled for the binary above are reused) and installs it into the venv;
-# the tour's notebooks are executed and rendered to tour/_build/*.html.
-echo "== python package (build, pytest) and the tour"
-bash python/install.sh "$PY"
+# The package was installed above (python/install.sh, before the papers' checks); its tests,
+# then the tour's notebooks, executed and rendered to tour/_build/*.html.
+echo "== python package (pytest) and the tour"
 "$PY" -m pytest -q python/tests/test_package.py
 "$PY" tour/build.py

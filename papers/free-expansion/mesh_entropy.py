@@ -10,7 +10,7 @@ that internal part plus the velocity spread the mesh cannot resolve as flow,
     kT_R/m = <e>_R + (<v^2>_R - |<v>_R|^2) / 2        (2D: 2 kT/m = <v^2> - <v>^2)
 
 with <f>_R = sum_J f_J m_J w(R - x_J) / rho_R the smooth-particle average at node R (core
-fields module, `isomorph fields`), and the ideal-gas entropy S/Nk = ln(V T) + const summed over
+fields module, `isomorph fields`, `isomorph.fields` from Python), and the ideal-gas entropy S/Nk = ln(V T) + const summed over
 the mesh cells:
 
     S/k = sum_R dA n_R ln(kT_R / n_R)                 (n_R = rho_R / m; empty nodes add 0)
@@ -31,11 +31,10 @@ and K_flow = 0 at rest, so T_bar_F / T_bar_0 = 1 - K_flow,F / E.
 """
 from __future__ import annotations
 
-import json
 import math
-import subprocess
 from pathlib import Path
 
+import isomorph
 import numpy as np
 
 # Lucy's kernel in 2D: integral of w^2 over the plane = 55 / (21 pi h^2) (integral of
@@ -76,16 +75,11 @@ def velocity_square_copy(src: Path, dst: Path) -> None:
     dst.write_text("\n".join(out) + "\n")
 
 
-def mesh_fields(exe: Path, traj: Path, frame: int, grid: tuple, h: float, out: Path, threads: int) -> dict:
-    """`isomorph fields` of one frame: node arrays rho, vx, vy, e (NaN where rho = 0)."""
-    cmd = [str(exe), "--threads", str(threads), "fields", str(traj), "--frame", str(frame),
-           "--grid", f"{grid[0]},{grid[1]}", "--h", repr(h), "--out", str(out), "--json"]
-    res = subprocess.run(cmd, capture_output=True, text=True)
-    if res.returncode != 0:
-        raise SystemExit("isomorph fields failed: " + " ".join(cmd) + "\n" + res.stdout + res.stderr)
-    csv = json.loads(res.stdout)["files"][0]
-    a = np.genfromtxt(csv, delimiter=",", names=True)
-    return {k: np.asarray(a[k], dtype=float) for k in ("rho", "vx", "vy", "e")}
+def mesh_fields(traj: Path, frame: int, grid: tuple, h: float) -> dict:
+    """The mesh fields of one frame (`isomorph.fields`, what `isomorph fields` writes): node
+    arrays rho, vx, vy, e, x fastest (NaN where rho = 0)."""
+    f = isomorph.fields(traj, frame=frame, grid=list(grid), h=h)
+    return {k: np.asarray(f[k], dtype=float).ravel() for k in ("rho", "vx", "vy", "e")}
 
 
 def entropy_terms(fe: dict, fv: dict, cell_area: float, e_shift: float = 0.0) -> dict:

@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Free expansion of a 2D Lucy gas, V0 -> 4 V0: the SPAM and MD twins (THEORY.md 5 and 13).
 
-Runs `isomorph run scene.json` twice per engine (--set engine=spam and engine=md): a short
-"early" run with dense frames (the fronts, t <= 20) and a "long" run to equilibrium (sparse
-frames, thermo every 20 steps); then `isomorph compare lucy --scene scene.json` over the long
-run's length. From the trajectories and summaries it measures
+Runs scene.json twice per engine (`isomorph.run` of the Python package, what `isomorph run
+scene.json --set engine=spam` does, and engine=md): a short "early" run with dense frames (the
+fronts, t <= 20) and a "long" run to equilibrium (sparse frames, thermo every 20 steps); then
+`isomorph.compare("lucy", scene=scene.json)` over the long run's length, and the mesh fields of
+the frames with `isomorph.fields`. From the trajectories and summaries it measures
 
   1. the kinetic temperature kT(t) = KE/N and its plateau, against the mean-field kT_F = 3 m rho0/8,
      with the energy budget that explains the difference (the potential energy per particle of
@@ -18,10 +19,11 @@ run's length. From the trajectories and summaries it measures
 and writes results.json and free_expansion.png next to this file (or into --out-dir).
 
     PY=$(bash validation/setup.sh | tail -n 1)
+    bash python/install.sh "$PY"                      # the isomorph package, into that venv
     $PY papers/free-expansion/reproduce.py            # full: to t = 1000 (~1 min on 2 cores)
     $PY papers/free-expansion/reproduce.py --quick    # to t = 150 (~10 s)
 
-The binary is $ISOMORPH_BIN, else ./target/release/isomorph (built with cargo if missing).
+It needs the `isomorph` Python package (python/; installed as above), no binary.
 Nothing here is a stored result: every number comes from the runs.
 """
 from __future__ import annotations
@@ -29,13 +31,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+
+import isomorph
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
@@ -72,34 +74,17 @@ ENTROPY_EARLY_EVERY = {False: 1, True: 4}         # every early frame (0.5 time 
 ENTROPY_PLATEAU_FRAMES = {False: None, True: 4}   # full: the kT plateau window (t >= t_end/2); quick: the last 4 frames
 
 
-def binary() -> Path:
-    env = os.environ.get("ISOMORPH_BIN")
-    if env:
-        return Path(env)
-    exe = REPO / "target" / "release" / "isomorph"
-    if not exe.exists():
-        subprocess.run(["cargo", "build", "--release"], cwd=REPO, check=True)
-    return exe
-
-
-def isomorph(exe: Path, args: list, sets: dict, threads: int) -> tuple[str, float]:
-    cmd = [str(exe), "--threads", str(threads)] + args
-    for k, v in sets.items():
-        cmd += ["--set", f"{k}={json.dumps(v)}"]
-    print("+", " ".join(cmd), flush=True)
+def timed(call, *args, **kwargs):
+    """What `call` returns, and the seconds it took."""
     t0 = time.time()
-    res = subprocess.run(cmd, capture_output=True, text=True)
-    if res.returncode != 0:
-        sys.stderr.write(res.stdout + res.stderr)
-        raise SystemExit("isomorph failed: " + " ".join(cmd))
-    return res.stdout, time.time() - t0
+    return call(*args, **kwargs), time.time() - t0
 
 
-def run(exe: Path, engine: str, steps: int, every: int, out: Path, threads: int) -> tuple[dict, float]:
+def run(engine: str, steps: int, every: int, out: Path) -> tuple[dict, float]:
     sets = {"engine": engine, "steps": steps, "dt": DT, "output.every": every,
             "output.thermo_every": THERMO_EVERY}
-    stdout, secs = isomorph(exe, ["run", str(SCENE), "--out", str(out), "--json"], sets, threads)
-    return json.loads(stdout), secs
+    print(f"+ isomorph.run({SCENE.name}, {out}, set={sets})", flush=True)
+    return timed(isomorph.run, SCENE, out, set=sets)
 
 
 def frames(path: Path) -> list:
@@ -238,7 +223,7 @@ def final_state(c: dict, BX: float, BY: float) -> dict:
                                                        / np.mean(np.bincount(cell, minlength=FLOW_CELLS ** 2)))}
 
 
-def entropy_section(exe: Path, work: Path, runs: dict, BX: float, BY: float, quick: bool, threads: int) -> dict:
+def entropy_section(work: Path, runs: dict, BX: float, BY: float, quick: bool) -> dict:
     """Delta S/Nk from the mesh fields of both twins (mesh_entropy.py): the series over time,
     the plateau and its exact budget, its dependence on the fields' h and on the mesh."""
     out = work / "fields"
@@ -250,8 +235,8 @@ def entropy_section(exe: Path, work: Path, runs: dict, BX: float, BY: float, qui
 
     def terms(eng, run, k, grid=FIELD_GRID, h=FIELD_H):
         area = BX * BY / (grid[0] * grid[1])
-        fe = mesh_entropy.mesh_fields(exe, runs[(eng, run)]["path"], k, grid, h, out, threads)
-        fv = mesh_entropy.mesh_fields(exe, copies[(eng, run)], k, grid, h, out, threads)
+        fe = mesh_entropy.mesh_fields(runs[(eng, run)]["path"], k, grid, h)
+        fv = mesh_entropy.mesh_fields(copies[(eng, run)], k, grid, h)
         return fe, fv, area
 
     n_particles = runs[("spam", "early")]["n"]
@@ -451,10 +436,10 @@ def main():
     ap.add_argument("--quick", action="store_true", help=f"long run to t = {QUICK_STEPS * DT:g} instead of {FULL_STEPS * DT:g}")
     ap.add_argument("--out-dir", type=Path, default=HERE, help="where results.json and the PNG go")
     ap.add_argument("--work", type=Path, default=None, help="where the runs write (default OUT_DIR/runs[-quick])")
-    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=2, help="worker threads (the results are the same bits for any count)")
     args = ap.parse_args()
     t_start = time.time()
-    exe = binary()
+    isomorph.set_threads(args.threads)
     steps = QUICK_STEPS if args.quick else FULL_STEPS
     every = steps // LONG_FRAMES
     work = args.work or (args.out_dir / ("runs-quick" if args.quick else "runs"))
@@ -466,10 +451,8 @@ def main():
     summ = {}
     for eng in ("md", "spam"):
         for kind, st, ev in (("early", EARLY_STEPS, EARLY_EVERY), ("long", steps, every)):
-            summ[(eng, kind)], secs[f"{eng}_{kind}"] = run(exe, eng, st, ev, work / f"{eng}-{kind}", args.threads)
-    cmp_out, secs["compare"] = isomorph(exe, ["compare", "lucy", "--scene", str(SCENE), "--json"],
-                                        {"steps": steps, "dt": DT}, args.threads)
-    cmp = json.loads(cmp_out)
+            summ[(eng, kind)], secs[f"{eng}_{kind}"] = run(eng, st, ev, work / f"{eng}-{kind}")
+    cmp, secs["compare"] = timed(isomorph.compare, "lucy", scene=SCENE, set={"steps": steps, "dt": DT})
 
     early_md = frames(work / "md-early" / "trajectory.xyz")
     early_sp = frames(work / "spam-early" / "trajectory.xyz")
@@ -595,7 +578,7 @@ def main():
         for kind, fr_ in (("early", fa), ("long", fb)):
             runs_ent[(eng, kind)] = {"path": work / f"{eng}-{kind}" / "trajectory.xyz", "frames": fr_,
                                      "times": [t for t, _ in fr_], "n": N}
-    ent = entropy_section(exe, work, runs_ent, BX, BY, args.quick, args.threads)
+    ent = entropy_section(work, runs_ent, BX, BY, args.quick)
     secs["entropy"] = time.time() - t_ent
 
     res = {

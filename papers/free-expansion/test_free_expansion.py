@@ -1,15 +1,13 @@
 """Quick check of the free expansion of the 2D Lucy gas (papers/free-expansion): runs
-`reproduce.py --quick` (N = 1600, t up to 150; about 30 s with the entropy's mesh fields) into a temporary folder and asserts
-what that run can honestly show. Thresholds are in expected.json (README.md explains them).
+`reproduce.py --quick` (N = 1600, t up to 150; about 30 s with the entropy's mesh fields) into a
+temporary folder and asserts what that run can honestly show. Thresholds are in expected.json
+(README.md explains them). The script runs on the `isomorph` Python package (papers/common.py
+says how to install it).
 
     PY=$(bash validation/setup.sh | tail -n 1)
     $PY -m pytest -q papers/free-expansion/test_free_expansion.py
-
-The binary is $ISOMORPH_BIN, else ./target/release/isomorph (built with cargo if missing).
 """
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -17,25 +15,18 @@ import numpy as np
 import pytest
 
 HERE = Path(__file__).resolve().parent
-REPO = HERE.parent.parent
-EXPECTED = json.loads((HERE / "expected.json").read_text())["quick"]
+sys.path.insert(0, str(HERE.parent))
+import common  # noqa: E402  (papers/common.py)
+
+EXPECTED = common.expected(HERE)
 
 
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("free-expansion")
-    env = dict(os.environ)
-    if not env.get("ISOMORPH_BIN"):
-        exe = REPO / "target" / "release" / "isomorph"
-        if not exe.exists():
-            subprocess.run(["cargo", "build", "--release"], cwd=REPO, check=True)
-        env["ISOMORPH_BIN"] = str(exe)
-    res = subprocess.run([sys.executable, str(HERE / "reproduce.py"), "--quick", "--out-dir", str(out)],
-                         cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stdout + res.stderr
-    assert (out / "free_expansion_quick.png").stat().st_size > 10_000
-    assert (out / "free_expansion_entropy_quick.png").stat().st_size > 10_000
-    return json.loads((out / "results_quick.json").read_text())
+    results = common.run_quick(HERE, out)
+    common.assert_figures(out, "free_expansion_quick.png", "free_expansion_entropy_quick.png")
+    return results
 
 
 def test_keys_and_size(quick):
