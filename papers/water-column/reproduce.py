@@ -2,7 +2,8 @@
 """Collapsing water column: SPAM (P = rho^3 - rho^2 liquid) against Martin & Moyce (1952), the
 talk's size scaling t_10240 = 2 t_2560 = 4 t_640, the talk's own release, and the tensile regions.
 
-Runs `isomorph run` for each variant and column size (sized with --set): "gated" (scene.json: the
+Runs each variant and column size with `isomorph.run` (the Python package's `isomorph run`, sized
+with the overrides of --set): "gated" (scene.json: the
 block settles between hard gates over a free-slip image floor, then the gates vanish) and "talk"
 (scene_talk.json: the block settles with periodic sides over a bare reflecting floor, with
 Hoover's core and density-gradient potentials, then the periodic sides are removed). From the
@@ -13,11 +14,12 @@ pressure <P> of the liquid (tensile.py), and writes results.json, water_column.p
 water_column_scaling.png and water_column_tensile.png next to this file (or into --out-dir).
 
     PY=$(bash validation/setup.sh | tail -n 1)
+    bash python/install.sh "$PY"                        # the isomorph package, into that venv
     $PY papers/water-column/reproduce.py --threads 1   # full: both variants at N = 625, 2500, 10000 (~1 h here)
     $PY papers/water-column/reproduce.py --quick       # N = 625 (both) and 2500 (gated, to T = 2.5): < 1 min
     $PY papers/water-column/reproduce.py --reuse       # redo the analysis and figures from the runs in runs/
 
-The binary is $ISOMORPH_BIN, else ./target/release/isomorph (built with cargo if missing).
+It needs the `isomorph` Python package (python/; installed as above), no binary.
 Nothing here is a stored result: every number comes from the runs.
 """
 from __future__ import annotations
@@ -26,13 +28,13 @@ import argparse
 import csv
 import json
 import math
-import os
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+
+import isomorph
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent.parent
@@ -69,16 +71,6 @@ MAP_T = {False: (0.0, 1.0, 2.0, 4.0, 8.0), True: (0.0, 1.0, 2.0, 4.0)}
 MAP_L = {False: 50, True: 25}
 
 
-def binary() -> Path:
-    env = os.environ.get("ISOMORPH_BIN")
-    if env:
-        return Path(env)
-    exe = REPO / "target" / "release" / "isomorph"
-    if not exe.exists():
-        subprocess.run(["cargo", "build", "--release"], cwd=REPO, check=True)
-    return exe
-
-
 def plan(L: int, t_end: float, settle_per_l: float) -> dict:
     """The per-size overrides: g ~ 1/L keeps g L fixed, so times scale as L (THEORY.md 14.2)."""
     a = L / 2.0
@@ -98,7 +90,7 @@ def variant_scene(variant: str) -> tuple[Path, dict]:
     return SCENE_TALK, {"model.core": TALK_CORE, "model.gradient": TALK_GRADIENT, **TALK_SETS}
 
 
-def run(exe: Path, variant: str, p: dict, out: Path, threads: int, reuse: bool) -> float | None:
+def run(variant: str, p: dict, out: Path, reuse: bool) -> float | None:
     """Runs one column; with `reuse`, keeps a finished run of the same scene and settings (None)."""
     L = p["L"]
     scene, extra = variant_scene(variant)
@@ -115,7 +107,8 @@ def run(exe: Path, variant: str, p: dict, out: Path, threads: int, reuse: bool) 
         "output.thermo_every": p["every"],
         **extra,
     }
-    cmd = [str(exe), "--threads", str(threads), "run", str(scene), "--out", str(out)]
+    # What `isomorph run` would be told: the same scene, outputs and numbers.
+    cmd = ["isomorph", "run", str(scene), "--out", str(out)]
     for k, v in sets.items():
         cmd += ["--set", f"{k}={json.dumps(v)}"]
     stamp = {"scene": json.loads(scene.read_text()), "sets": sets}
@@ -123,12 +116,12 @@ def run(exe: Path, variant: str, p: dict, out: Path, threads: int, reuse: bool) 
             and json.loads((out / "run.json").read_text()).get("stamp") == stamp:
         print(f"reusing {out}", flush=True)
         return json.loads((out / "run.json").read_text()).get("seconds")
-    print("+", " ".join(cmd), flush=True)
+    print(f"+ isomorph.run({scene.name}, {out}, set=...), as", " ".join(cmd), flush=True)
     t0 = time.time()
-    res = subprocess.run(cmd, capture_output=True, text=True)
-    if res.returncode != 0:
-        sys.stderr.write(res.stdout + res.stderr)
-        raise SystemExit(f"isomorph run failed for {variant} L = {L}")
+    try:
+        isomorph.run(scene, out, set=sets)
+    except isomorph.IsomorphError as e:
+        raise SystemExit(f"isomorph run failed for {variant} L = {L}: {e}") from e
     secs = time.time() - t0
     (out / "run.json").write_text(json.dumps({"stamp": stamp, "seconds": secs, "command": cmd}))
     return secs
@@ -413,7 +406,7 @@ def plot_scaling(results: list, sc: dict, path: Path, quick: bool):
     plt.close(fig)
 
 
-def tensile_series(exe: Path, r: dict, run_dir: Path, threads: int, map_T: tuple) -> tuple[dict, list]:
+def tensile_series(r: dict, run_dir: Path, map_T: tuple) -> tuple[dict, list]:
     """The tensile fractions of one run every TENSILE_EVERY_T in T, and its mesh pressure at map_T."""
     traj = run_dir / "trajectory.xyz"
     times = tensile.frame_times(traj)
@@ -434,7 +427,7 @@ def tensile_series(exe: Path, r: dict, run_dir: Path, threads: int, map_T: tuple
               "max_P": []}
     maps = []
     for j, k in enumerate(keep):
-        f = tensile.mesh_pressure(exe, copy, j, 3.0, run_dir / "pressure-fields", threads)
+        f = tensile.mesh_pressure(copy, j, 3.0)
         m = tensile.measures(f, 3.0)
         T = T_all[k]
         series["T"].append(T)
@@ -451,7 +444,7 @@ def main():
     ap.add_argument("--quick", action="store_true", help="N = 625 (both variants) and N = 2500 (gated, to T = 2.5)")
     ap.add_argument("--out-dir", type=Path, default=HERE, help="where results.json and the PNGs go")
     ap.add_argument("--work", type=Path, default=None, help="where the runs write (default OUT_DIR/runs[-quick])")
-    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=2, help="worker threads (the results are the same bits for any count)")
     ap.add_argument("--reuse", action="store_true", help="keep finished runs of the same scene and settings in the work folder")
     ap.add_argument("--variants", nargs="*", default=None, choices=["gated", "talk"], help="default: both")
     ap.add_argument("--sizes", type=int, nargs="*", default=None, help="column widths L = 2a (default 25 50 100)")
@@ -486,7 +479,7 @@ def main():
         G_H0 = args.gh0
     if args.dt is not None:
         DT = args.dt
-    exe = binary()
+    isomorph.set_threads(args.threads)
     runs_plan = QUICK_PLAN if args.quick else FULL_PLAN
     if args.variants:
         runs_plan = [x for x in runs_plan if x[0] in args.variants]
@@ -533,7 +526,7 @@ def main():
     for variant, L, t_end in runs_plan:
         p = plan(L, t_end, settle)
         run_dir = work / f"{variant}-L{L}"
-        secs = run(exe, variant, p, run_dir, args.threads, args.reuse)
+        secs = run(variant, p, run_dir, args.reuse)
         r = analyse(p, run_dir)
         r["variant"] = variant
         r["seconds"] = None if secs is None else round(secs, 1)
@@ -551,7 +544,7 @@ def main():
         r["left_right_max_difference"] = float(np.max(np.abs(np.array(r["Z_left"]) - np.array(r["Z_right"]))))
         map_T = MAP_T[args.quick] if L == MAP_L[args.quick] else ()
         t_fields = time.time()
-        r["tensile"], run_maps = tensile_series(exe, r, run_dir, args.threads, map_T)
+        r["tensile"], run_maps = tensile_series(r, run_dir, map_T)
         r["seconds_fields"] = round(time.time() - t_fields, 1)
         if run_maps:
             maps[variant] = run_maps

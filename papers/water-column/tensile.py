@@ -11,10 +11,9 @@ that the free-surface layer and the tension inside the liquid are counted apart.
 """
 from __future__ import annotations
 
-import json
-import subprocess
 from pathlib import Path
 
+import isomorph
 import numpy as np
 
 RHO_LIQUID = 0.5
@@ -63,19 +62,12 @@ def pressure_copy(src: Path, dst: Path, keep: list) -> None:
             k += 1
 
 
-def mesh_pressure(exe: Path, path: Path, frame: int, h: float, out: Path, threads: int) -> dict:
-    """`isomorph fields` of one frame of a pressure copy: node arrays (ny, nx) of x, y, rho, P."""
-    cmd = [str(exe), "--threads", str(threads), "fields", str(path), "--frame", str(frame), "--h", repr(h),
-           "--field", "e", "--out", str(out), "--json"]
-    res = subprocess.run(cmd, capture_output=True, text=True)
-    if res.returncode != 0:
-        raise SystemExit("isomorph fields failed: " + " ".join(cmd) + "\n" + res.stdout + res.stderr)
-    rep = json.loads(res.stdout)
-    nx, ny = rep["grid"]
-    a = np.genfromtxt(rep["files"][0], delimiter=",", names=True)
-    shape = (ny, nx)   # nodes are written with x fastest
-    return {"x": a["x"].reshape(shape), "y": a["y"].reshape(shape), "rho": a["rho"].reshape(shape),
-            "P": a["e"].reshape(shape)}
+def mesh_pressure(path: Path, frame: int, h: float) -> dict:
+    """The mesh fields of one frame of a pressure copy (`isomorph.fields`, what `isomorph fields`
+    writes): node arrays (ny, nx) of x, y, rho, P."""
+    f = isomorph.fields(path, frame=frame, h=h, field="e")
+    x, y = np.meshgrid(*f["coordinates"])
+    return {"x": x, "y": y, "rho": np.asarray(f["rho"], dtype=float), "P": np.asarray(f["e"], dtype=float)}
 
 
 def interior(liquid: np.ndarray, radius_nodes: float) -> np.ndarray:

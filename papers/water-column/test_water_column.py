@@ -1,16 +1,13 @@
 """Quick check of the collapsing water column (papers/water-column): runs `reproduce.py --quick`
 (the gated release at N = 625 to T = 4.5 and N = 2500 to T = 2.5, the talk's release at N = 625
 to T = 4.5) into a temporary folder and asserts what those runs can honestly show. Thresholds
-are in expected.json; Martin & Moyce's numbers come from reference.csv.
+are in expected.json; Martin & Moyce's numbers come from reference.csv. The script runs on the
+`isomorph` Python package (papers/common.py says how to install it).
 
     PY=$(bash validation/setup.sh | tail -n 1)
     $PY -m pytest -q papers/water-column/test_water_column.py
-
-The binary is $ISOMORPH_BIN, else ./target/release/isomorph (built with cargo if missing).
 """
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -18,25 +15,19 @@ import numpy as np
 import pytest
 
 HERE = Path(__file__).resolve().parent
-REPO = HERE.parent.parent
-EXPECTED = json.loads((HERE / "expected.json").read_text())["quick"]
+sys.path.insert(0, str(HERE.parent))
+import common  # noqa: E402  (papers/common.py)
+
+EXPECTED = common.expected(HERE)
 
 
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("water-column")
-    env = dict(os.environ)
-    if not env.get("ISOMORPH_BIN"):
-        exe = REPO / "target" / "release" / "isomorph"
-        if not exe.exists():
-            subprocess.run(["cargo", "build", "--release"], cwd=REPO, check=True)
-        env["ISOMORPH_BIN"] = str(exe)
-    res = subprocess.run([sys.executable, str(HERE / "reproduce.py"), "--quick", "--out-dir", str(out)],
-                         cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stdout + res.stderr
-    for png in ("water_column_quick.png", "water_column_scaling_quick.png", "water_column_tensile_quick.png"):
-        assert (out / png).stat().st_size > 10_000, png
-    return json.loads((out / "results_quick.json").read_text())
+    results = common.run_quick(HERE, out)
+    common.assert_figures(out, "water_column_quick.png", "water_column_scaling_quick.png",
+                          "water_column_tensile_quick.png")
+    return results
 
 
 def reference():
