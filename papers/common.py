@@ -8,10 +8,12 @@ The checks run in the validation venv after the `isomorph` Python package is ins
     bash python/install.sh "$PY"
     $PY -m pytest -q papers/free-expansion/test_free_expansion.py
 
-A test file imports this module with the papers' folder on its path:
+A test file imports this module with the papers' folder on its path and makes its `quick`
+fixture (the results of one quick run, shared by the file's tests) with `quick_fixture`:
 
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
     import common
+    quick = common.quick_fixture(HERE, "free_expansion_quick.png", ...)
 """
 
 from __future__ import annotations
@@ -21,6 +23,8 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -60,3 +64,17 @@ def assert_figures(out: Path, *names: str, min_bytes: int = 10_000) -> None:
     """Each figure was written and is more than an empty canvas."""
     for name in names:
         assert (out / name).stat().st_size > min_bytes, name
+
+
+def quick_fixture(folder: Path, *figures: str, **options):
+    """A module-scoped pytest fixture: `run_quick(folder, ...)` (with `options`) into a
+    temporary folder, the `figures` checked, its results returned."""
+
+    @pytest.fixture(scope="module")
+    def quick(tmp_path_factory):
+        out = tmp_path_factory.mktemp(folder.name)
+        results = run_quick(folder, out, **options)
+        assert_figures(out, *figures)
+        return results
+
+    return quick

@@ -12,21 +12,13 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 import common  # noqa: E402  (papers/common.py)
 
 EXPECTED = common.expected(HERE)
-
-
-@pytest.fixture(scope="module")
-def quick(tmp_path_factory):
-    out = tmp_path_factory.mktemp("free-expansion")
-    results = common.run_quick(HERE, out)
-    common.assert_figures(out, "free_expansion_quick.png", "free_expansion_entropy_quick.png")
-    return results
+quick = common.quick_fixture(HERE, "free_expansion_quick.png", "free_expansion_entropy_quick.png")
 
 
 def test_keys_and_size(quick):

@@ -12,22 +12,14 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 import common  # noqa: E402  (papers/common.py)
 
 EXPECTED = common.expected(HERE)
-
-
-@pytest.fixture(scope="module")
-def quick(tmp_path_factory):
-    out = tmp_path_factory.mktemp("water-column")
-    results = common.run_quick(HERE, out)
-    common.assert_figures(out, "water_column_quick.png", "water_column_scaling_quick.png",
-                          "water_column_tensile_quick.png")
-    return results
+quick = common.quick_fixture(HERE, "water_column_quick.png", "water_column_scaling_quick.png",
+                             "water_column_tensile_quick.png")
 
 
 def reference():
