@@ -22,7 +22,7 @@ cargo test --workspace --doc
 # --- issue 14: the Python package is built and installed into the venv here, before the
 # papers' quick checks, because papers/free-expansion and papers/water-column run their
 # reproduce.py on it (no binary). It was built after them, in the block below; moving it
-# costs no time (the wheel's crates and the binary's are the same either way).
+# costs no time (the wheel and the binary are each built once, in either order).
 echo "== python package (maturin build, installed into the validation venv)"
 bash python/install.sh "$PY"
 
