@@ -1141,7 +1141,9 @@ fn study(
         .map(|s| s.cast::<PyScene>().map(|s| s.get().inner.clone()))
         .transpose()?;
     let scene_name = match (scene, &scene_object) {
-        (Some(_), Some(_)) => Some(isomorph::scenes::NAMES[0].to_string()),
+        // A sweep needs a scene `study_of` can load; the Scene object replaces it below.
+        (Some(_), Some(_)) if spec.is_none_or(|s| s.is_none()) => Some(isomorph::scenes::NAMES[0].to_string()),
+        (Some(_), Some(_)) => None,
         (Some(s), None) => Some(path_of(py, s)?.display().to_string()),
         (None, _) => None,
     };
@@ -1176,11 +1178,11 @@ fn study(
     let write = out.is_some();
     let mut study = guarded(py, || study_of(&args))?;
     if let Some(base) = scene_object {
-        // `study_of` builds the spec around a scene it can name; the Scene object given
-        // replaces it, and the study is checked again around it.
+        // The Scene object replaces the spec's scene (or the stand-in a sweep was built
+        // around); the spec's own overrides stay, then `set`'s; the study is checked again.
         let mut spec = study.spec;
         spec.scene = base.to_value();
-        spec.set = overrides_of(py, set)?;
+        spec.set.extend(overrides_of(py, set)?);
         study = guarded(py, || Study::new(spec, &base.base_dir))?;
     }
     let options = StudyOptions { jobs: jobs.unwrap_or_else(|| StudyOptions::default().jobs) };

@@ -480,6 +480,14 @@ def test_study_finds_what_the_cli_finds(cli: Path, tmp_path: Path) -> None:
                            out=tmp_path / "py")
     assert [(g["largest_stable"], g["smallest_unstable"]) for g in again["groups"]] == [l[1:] for l in limits]
     assert {Path(f).name for f in again["files"]} >= {"results.csv", "results.json", "groups.csv"}
+    # a spec file with a Scene object: the spec's own overrides stay, then `set`'s
+    spec = tmp_path / "spec.json"
+    spec.write_text(json.dumps({"name": "hot", "scene": "lucy", "set": ["temperature=0.3"], "duration": 1,
+                                "axes": [{"key": "dt", "values": [0.05]}]}))
+    hot = isomorph.study(spec, scene=scene, set={"seed": 3})
+    assert hot["runs"][0]["metrics"]["n_particles"] == 100
+    assert hot["runs"][0]["metrics"]["initial_temperature"] == pytest.approx(0.3)
+    assert hot["spec"]["set"] == ["temperature=0.3", "seed=3"]
     spec = tmp_path / "missing.json"
     with pytest.raises(errors.FileError) as e:
         isomorph.study(spec)
