@@ -22,7 +22,8 @@ cargo test --workspace --doc
 # --- issue 14: the Python package is built and installed into the venv here, before the
 # papers' quick checks, because papers/free-expansion and papers/water-column run their
 # reproduce.py on it (no binary). It was built after them, in the block below; moving it
-# costs no time (the wheel and the binary are each built once, in either order).
+# costs no time: the binary built next (validation/test_validation.py) reuses every crate
+# the wheel compiled (Cargo.toml's syn build-dependency gives both builds the same features).
 echo "== python package (maturin build, installed into the validation venv)"
 bash python/install.sh "$PY"
 
