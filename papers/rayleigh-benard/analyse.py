@@ -137,8 +137,10 @@ def nusselt_of_frame(cols, params) -> dict:
       advected energy flux (particle sums: m_i v_y,i (c_p T_i + v_i^2/2) / V), plus the conduction
       flux averaged over the height, which is kappa Delta T/L whatever the profile. (The viscous
       flux -<tau.v>_y is left out; in the Dedalus runs it is measured separately.)
-    * `wall_bottom`, `wall_top`: -dT/dy at each wall over Delta T/L, from a least-squares line of
-      the particle temperatures within 3 of the wall."""
+    * `wall_bottom`, `wall_top`: with one-pass conduction, the heat in at the bottom and out at
+      the top as the engine exchanges it with the wall images (`wall_heat`); otherwise -dT/dy at
+      each wall over Delta T/L, from a least-squares line of the particle temperatures within 3 of
+      the wall."""
     L, W = params["L"], params["width"]
     dT = params["T_bottom"] - params["T_top"]
     y = cols["pos"][:, 1]
@@ -147,10 +149,55 @@ def nusselt_of_frame(cols, params) -> dict:
     m = cols["masses"]
     flux = float(np.sum(m * v[:, 1] * (C_P * T + 0.5 * (v**2).sum(1))) / (W * L))
     out = {"enthalpy": 1.0 + flux * L / (params["kappa"] * dT)}
+    if params.get("conduction") == "one-pass":
+        # The heat the walls' images exchange with the reals, exactly as the engine does.
+        return out | wall_heat(cols, params)
     for name, sel, wall in (("wall_bottom", y < 3.0, 0.0), ("wall_top", y > L - 3.0, L)):
         slope = np.polyfit(y[sel] - wall, T[sel], 1)[0]
         out[name] = float(-slope * L / dT)
     return out
+
+
+def image_temperature(rule: str, tw: float, t: np.ndarray) -> np.ndarray:
+    """The temperature conduction gives an image of a particle at t across a wall at tw, as the
+    engine's rule `model.walls.image_temperature` sets it (spam/src/continuum/walls.rs)."""
+    if rule in ("linear", "split"):
+        return 2.0 * tw - t
+    if rule == "geometric":
+        return tw * tw / t
+    if rule == "positive":
+        return np.where(t <= 1.5 * tw, 2.0 * tw - t, tw * tw / (4.0 * np.maximum(t - tw, 1e-300)))
+    raise ValueError(f"image_temperature: linear, positive, geometric or split, got {rule!r}")
+
+
+def wall_heat(cols, params) -> dict:
+    """The heat each wall gives the fluid, exactly as the one-pass conduction of the engine
+    exchanges it between the real particles and their wall images (THEORY.md 8.14, 9.4):
+    sum over real i and image j of m_i 2 kappa m_j (w'(r)/r)(T_i - T_j)/(rho_i rho_j), the image
+    at the mirror point with its source's mass and density and the rule's temperature.
+    Returns Nu_bottom (heat in) and Nu_top (heat out) over kappa Delta T W/L."""
+    if params.get("conduction") != "one-pass":
+        raise ValueError("wall_heat: the exact wall flux is that of one-pass conduction")
+    L, W, h, kappa = params["L"], params["width"], params["h"], params["kappa"]
+    rule = params.get("image_temperature", "linear")
+    x, y = cols["pos"][:, 0] % W, cols["pos"][:, 1]
+    T, rho, m = cols["specific_energy"], cols["density"], cols["masses"]
+    c2 = 5.0 / (math.pi * h * h)
+    tree = cKDTree(np.column_stack([x, y + L]), boxsize=[W, 10.0 * L])
+    out = {}
+    for name, wall, tw in (("wall_bottom", 0.0, params["T_bottom"]), ("wall_top", L, params["T_top"])):
+        src = np.nonzero(np.abs(y - wall) < h)[0]
+        img_y = 2.0 * wall - y[src]
+        img_t = image_temperature(rule, tw, T[src])
+        img = cKDTree(np.column_stack([x[src], img_y + L]), boxsize=[W, 10.0 * L])
+        pairs = img.sparse_distance_matrix(tree, h, output_type="coo_matrix")
+        k, i, r = pairs.row, pairs.col, pairs.data
+        j = src[k]
+        w_over_r = -(12.0 * c2 / (h * h)) * (1.0 - r / h) ** 2
+        rate = m[i] * 2.0 * kappa * m[j] * w_over_r * (T[i] - img_t[k]) / (rho[i] * rho[j])
+        out[name] = float(rate.sum())
+    scale = kappa * (params["T_bottom"] - params["T_top"]) * W / L
+    return {"wall_bottom": out["wall_bottom"] / scale, "wall_top": -out["wall_top"] / scale}
 
 
 def nusselt(run: str, start: float | None = None) -> dict:

@@ -263,7 +263,7 @@ def main() -> None:
                    help="the pressure force: Hoover's symmetric form or the difference form (no lattice stiffness)")
     p.add_argument("--conduction", default="two-pass", choices=["two-pass", "one-pass"])
     p.add_argument("--shifting", type=float, default=None, help="particle shifting diffusivity")
-    p.add_argument("--image-temperature", default="linear", choices=["linear", "positive"],
+    p.add_argument("--image-temperature", default="linear", choices=["linear", "positive", "geometric", "split"],
                    help="the walls' image temperature rule: 2 T_w - T, or positive beyond T = 3 T_w/2")
     p.add_argument("--from-state", default=None, help="positions and specific energies from this extxyz file")
     a = p.parse_args()

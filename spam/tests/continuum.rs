@@ -261,9 +261,11 @@ fn conserves_energy_in_one_and_three_dimensions() {
 
 #[test]
 fn image_walls_refuse_periodic_axes_and_bad_wall_values() {
+    use isomorph_core::model::ImageTemperature;
     use isomorph_spam::continuum::{ImageWalls, WallState};
     let at_rest = WallState { velocity: Vector::<2>::zeros(), temperature: Some(1.0), slip: false };
-    let walls = ImageWalls { axis: 1, lower: Some(at_rest), upper: Some(at_rest), positive_images: false };
+    let walls =
+        ImageWalls { axis: 1, lower: Some(at_rest), upper: Some(at_rest), image_rule: ImageTemperature::Linear };
     let build = |boundaries: [Boundary; 2], walls: ImageWalls<2>| {
         let bx = SimulationBox::<2>::new(Vector::<2>::zeros(), Vector::<2>::new(16.0, 16.0), boundaries).expect("box");
         engine(&bx, ideal_gas(), ContinuumPhysics::default(), InitialEnergy::SpecificEnergy(1.0), ListKind::Full)
@@ -282,6 +284,7 @@ fn image_walls_refuse_periodic_axes_and_bad_wall_values() {
 
 #[test]
 fn a_fluid_at_rest_between_image_walls_stays_at_rest() {
+    use isomorph_core::model::ImageTemperature;
     use isomorph_spam::continuum::{ImageWalls, WallState};
     let bx = SimulationBox::<2>::new(
         Vector::<2>::zeros(),
@@ -299,7 +302,7 @@ fn a_fluid_at_rest_between_image_walls_stays_at_rest() {
             axis: 1,
             lower: Some(adiabatic),
             upper: Some(adiabatic),
-            positive_images: false,
+            image_rule: ImageTemperature::Linear,
         })
         .expect("walls");
     let mut rates = Rates::<2>::new(n, true);

@@ -38,7 +38,8 @@
 //!   image-particle walls at the ends of a walled axis (THEORY.md 9.2-9.4): particles within `h`
 //!   of a wall are mirrored across it with velocity `2 v_wall - v` and temperature
 //!   `2 T_wall - T` (no `temperature`: an adiabatic wall, images keep `T`; with
-//!   `"image_temperature": "positive"`, a positive tail beyond `T = 3 T_wall/2`). `"slip": true`
+//!   `"image_temperature": "positive"`, a positive tail beyond `T = 3 T_wall/2`; `"geometric"`,
+//!   `T_wall^2/T`; `"split"`, the positive rule's pressure but conduction with `2 T_wall - T`). `"slip": true`
 //!   makes a free-slip wall (images get the mirrored velocity). An end left out has no
 //!   images (a floor alone: `"lower"` only, on a `reflecting-lower` axis).
 //! - `initial_temperature` or `initial_specific_energy` (at most one): how `e` starts; with
@@ -352,6 +353,14 @@ pub enum ImageTemperature {
     /// `2 T_w - T` up to `T = 3 T_w/2`, then `T_w^2/(4 (T - T_w))`, which joins the line with
     /// the same value and slope and stays positive however hot the source.
     Positive,
+    /// `T_w^2/T`: the line in `ln T` (the geometric mean of a particle and its image is `T_w`),
+    /// positive for every source; equal to `2 T_w - T` to first order in `T - T_w`.
+    Geometric,
+    /// The image's specific energy (so its pressure) from the positive rule, but the heat it
+    /// exchanges by conduction from `2 T_w - T`, the linear continuation, whatever its sign: a
+    /// conduction temperature enters no equation of state, so it may be negative, and the
+    /// pair's mean at the wall is `T_w` for every source.
+    Split,
 }
 
 impl ImageTemperature {

@@ -40,7 +40,9 @@ mod shifting;
 mod walls;
 
 pub use physics::{ContinuumPhysics, PressureForce};
-pub use walls::{ImageWalls, WallState, image_temperature, image_temperature_slope};
+pub use walls::{
+    ImageWalls, WallState, image_temperature, image_temperature_of, image_temperature_slope, image_temperature_slope_of,
+};
 
 pub use isomorph_core::model::{ArtificialViscosity, InitialEnergy, Viscosity, ViscousOperator};
 pub use isomorph_core::pair_terms::Matrix;
@@ -388,6 +390,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                 ghosts.fill_images(eos, walls);
                 start = clock.lap("wall images and density", start);
                 work.thermodynamics(eos, &ghosts.state, sound, physics.pressure)?;
+                ghosts.conduction_temperatures(&mut work.temperature, walls);
                 start = clock.lap("equation of state", start);
                 let ext = &ghosts.state;
                 if let Some(visc) = two_pass {

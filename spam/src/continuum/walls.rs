@@ -5,13 +5,15 @@
 //! with the source's mass, density and (at an adiabatic wall) specific energy; its velocity
 //! is `2 v_wall - v_i` at a no-slip wall and the mirrored `R v_i` at a free-slip wall; at a
 //! wall with a temperature its specific energy is that of `2 T_wall - T_i` (or, opted in, the
-//! positive rule of [`image_temperature`] for a source hotter than `3 T_wall/2`). Gradients of the
-//! images are the mirrored gradients of their sources.
+//! positive rule of [`image_temperature`] for a source hotter than `3 T_wall/2`, or the geometric
+//! `T_wall^2/T_i`; with the split rule the image's pressure follows the positive rule while the
+//! heat it exchanges follows `2 T_wall - T_i`). Gradients of the images are the mirrored
+//! gradients of their sources.
 
 use isomorph_core::eos::ThermalEos;
 use isomorph_core::geometry::SimulationBox;
 use isomorph_core::kernel::WeightFunction;
-use isomorph_core::model::WallsSpec;
+use isomorph_core::model::{ImageTemperature, WallsSpec};
 use isomorph_core::neighbour::NeighbourList;
 use isomorph_core::pair_terms::Matrix;
 use isomorph_core::pairs::sum_pair_scalars;
@@ -46,9 +48,9 @@ pub struct ImageWalls<const D: usize> {
     pub lower: Option<WallState<D>>,
     /// The wall at the upper end, if it has images.
     pub upper: Option<WallState<D>>,
-    /// Images of a wall with a temperature get the positive rule of [`image_temperature`]
-    /// instead of `2 T_wall - T` (`model.walls.image_temperature: "positive"`; off by default).
-    pub positive_images: bool,
+    /// How images of a wall with a temperature get their temperature
+    /// (`model.walls.image_temperature`; default `2 T_wall - T`, THEORY.md 9.4).
+    pub image_rule: ImageTemperature,
 }
 
 impl<const D: usize> ImageWalls<D> {
@@ -72,7 +74,7 @@ impl<const D: usize> ImageWalls<D> {
             axis: spec.axis,
             lower: spec.lower.as_ref().map(wall),
             upper: spec.upper.as_ref().map(wall),
-            positive_images: !spec.image_temperature.is_linear(),
+            image_rule: spec.image_temperature,
         })
     }
 }
@@ -157,8 +159,8 @@ impl<const D: usize> Ghosts<D> {
         Ok(())
     }
 
-    /// Gives each image the specific energy of temperature [`image_temperature`] (adiabatic
-    /// walls: the source's).
+    /// Gives each image the specific energy of the temperature its wall's rule gives
+    /// ([`image_temperature_of`]; adiabatic walls: the source's).
     pub(super) fn fill_images<E: ThermalEos>(&mut self, eos: &E, walls: &ImageWalls<D>) {
         let n = self.state.len() - self.images.len();
         for (k, &(i, upper)) in self.images.iter().enumerate() {
@@ -166,8 +168,23 @@ impl<const D: usize> Ghosts<D> {
             if let Some(tw) = wall.temperature {
                 let rho = self.state.density[i];
                 let t = eos.temperature(rho, self.state.specific_energy[i]);
-                let image = if walls.positive_images { image_temperature(tw, t) } else { 2.0 * tw - t };
+                let image = image_temperature_of(walls.image_rule, tw, t);
                 self.state.specific_energy[n + k] = eos.specific_energy_at(rho, image);
+            }
+        }
+    }
+
+    /// With the split rule, the temperatures conduction uses for the images (`temperatures`,
+    /// reals first, the images' from their specific energies) become `2 T_wall - T_source`;
+    /// other rules leave them as their specific energies give them.
+    pub(super) fn conduction_temperatures(&self, temperatures: &mut [f64], walls: &ImageWalls<D>) {
+        if walls.image_rule != ImageTemperature::Split {
+            return;
+        }
+        let n = self.state.len() - self.images.len();
+        for (k, &(i, upper)) in self.images.iter().enumerate() {
+            if let Some(tw) = walls.side(upper).and_then(|w| w.temperature) {
+                temperatures[n + k] = 2.0 * tw - temperatures[i];
             }
         }
     }
@@ -194,9 +211,10 @@ impl<const D: usize> Ghosts<D> {
         }
     }
 
-    /// The image of `T(x)` is `f(T(R x))` with `f` of [`image_temperature`] (gradient
-    /// `f'(T) R grad T`, `f' = -1` on its linear part) at a wall with a temperature, `T(R x)`
-    /// (gradient `R grad T`) at an adiabatic one. `temperatures` are the sources'.
+    /// The image of `T(x)` is `f(T(R x))` with `f` the wall's rule (gradient `f'(T) R grad T`,
+    /// [`image_temperature_slope_of`]; `f' = -1` for the line and for the split rule's conduction)
+    /// at a wall with a temperature, `T(R x)` (gradient `R grad T`) at an adiabatic one.
+    /// `temperatures` are the sources'.
     pub(super) fn mirror_temperature_gradients(
         &self,
         gradients: &mut [Vector<D>],
@@ -209,8 +227,7 @@ impl<const D: usize> Ghosts<D> {
             let mut g = gradients[i];
             g[walls.axis] = -g[walls.axis];
             gradients[n + k] = match wall.temperature {
-                Some(tw) if walls.positive_images => g * image_temperature_slope(tw, temperatures[i]),
-                Some(_) => -g,
+                Some(tw) => g * image_temperature_slope_of(walls.image_rule, tw, temperatures[i]),
                 None => g,
             };
         }
@@ -237,5 +254,29 @@ pub fn image_temperature_slope(tw: f64, t: f64) -> f64 {
     } else {
         let u = t - tw;
         -tw * tw / (4.0 * u * u)
+    }
+}
+
+/// The temperature of the image of a particle at `t` across a wall at `tw` under `rule`, as
+/// its specific energy (hence its pressure) is set: `2 tw - t` (linear), [`image_temperature`]
+/// (positive, and split), `tw^2/t` (geometric; `t > 0`, as every ideal-gas particle's).
+#[inline]
+pub fn image_temperature_of(rule: ImageTemperature, tw: f64, t: f64) -> f64 {
+    match rule {
+        ImageTemperature::Linear => 2.0 * tw - t,
+        ImageTemperature::Positive | ImageTemperature::Split => image_temperature(tw, t),
+        ImageTemperature::Geometric => tw * tw / t,
+    }
+}
+
+/// `d T_image/d t` of the temperature conduction sees under `rule`: `-1` (linear, and split,
+/// whose conduction uses the line), [`image_temperature_slope`] (positive), `-tw^2/t^2`
+/// (geometric).
+#[inline]
+pub fn image_temperature_slope_of(rule: ImageTemperature, tw: f64, t: f64) -> f64 {
+    match rule {
+        ImageTemperature::Linear | ImageTemperature::Split => -1.0,
+        ImageTemperature::Positive => image_temperature_slope(tw, t),
+        ImageTemperature::Geometric => -tw * tw / (t * t),
     }
 }
