@@ -3,6 +3,7 @@
     python reproduce.py                       # figures from data/ and reference/ (no SPAM runs)
     python reproduce.py --quick --out-dir D   # the conduction-state check: one SPAM run (~15 s)
     python reproduce.py --extract             # data/*.json from the long runs in runs/ (long_runs.sh)
+    python reproduce.py --extract --convection-only   # data/convection.json from runs/s5 (convection_runs.sh)
 
 The quick check (test_rayleigh_benard.py runs it in the test command): N = 1269 (27 rows), h = 2.5,
 0.8 Ra_c, started from the linear profile plus a temperature wave 0.05 sin(2 pi y/L) at rest. It
@@ -213,8 +214,106 @@ def failed_runs(folder: Path) -> list[dict]:
     return out
 
 
-def extract() -> None:
+# The runs with one-pass conduction and the split wall rule (convection_runs.sh; runs/s5/):
+# eps = G = 1.5, h = 4, the linear eigenmode at max v_y = 1e-3.
+CONVECTION_FOLDER = "s5"
+
+
+def convection_series(run: Path) -> dict:
+    """Per frame: roll amplitude, kinetic energy, the flux Nu and the exact wall Nu (the heat the
+    images exchange, `analyse.wall_heat`), and the coldest and hottest particle."""
+    params, fr = analyse.load(str(run))
+    rows = [analyse.nusselt_of_frame(c, params) for _, c in fr]
+    return {"params": params, "t": [m["time"] for m, _ in fr],
+            "roll_amplitude": [analyse.roll_amplitude(c, params) for _, c in fr],
+            "kinetic_energy": [float(0.5 * (c["masses"] * (c["vel"][:, :2] ** 2).sum(1)).sum()) for _, c in fr],
+            "nu_enthalpy": [r["enthalpy"] for r in rows], "nu_bottom": [r["wall_bottom"] for r in rows],
+            "nu_top": [r["wall_top"] for r in rows],
+            "t_min": [float(c["specific_energy"].min()) for _, c in fr],
+            "t_max": [float(c["specific_energy"].max()) for _, c in fr]}
+
+
+def extract_convection() -> list[str]:
+    kept = {}
+    for run in sorted((HERE / "runs" / CONVECTION_FOLDER).glob("*")):
+        if (run / "out" / "trajectory.xyz").exists():
+            kept[run.name] = convection_series(run)
+    (DATA / "convection.json").write_text(json.dumps(kept) + "\n")
+    return list(kept)
+
+
+# The wall rules and conduction operators compared at 8 Ra_c (runs/s6, wall_rules_runs.sh).
+RULES_FOLDER = "s6"
+
+
+def extract_wall_rules() -> list[str]:
+    import re
+
+    kept = {}
+    for run in sorted((HERE / "runs" / RULES_FOLDER).glob("*")):
+        params = json.loads((run / "params.json").read_text())
+        entry: dict = {"image_temperature": params["image_temperature"], "conduction": params["conduction"]}
+        log = (run / "time.log").read_text() if (run / "time.log").exists() else ""
+        m = re.search(r"unstable at step (\d+) \(t = ([0-9.]+)\)", log)
+        entry["stopped_at_t"] = float(m.group(2)) if m else None
+        if (run / "out" / "trajectory.xyz").exists():
+            entry |= convection_series(run)
+        else:
+            entry["params"] = params
+        kept[run.name] = entry
+    (DATA / "wall_rules.json").write_text(json.dumps(kept) + "\n")
+    return list(kept)
+
+
+def figure_wall_rules(path: Path) -> dict:
+    """8 Ra_c, eps = 1.5, N = 1269, one run per wall rule and conduction operator: the roll
+    amplitude, the top wall's Nu and the hottest particle against time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    runs = json.loads((DATA / "wall_rules.json").read_text())
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
+    out = {}
+    for name, r in sorted(runs.items()):
+        label = f"{r['image_temperature']} images, {r['conduction']} conduction"
+        if r["stopped_at_t"] is not None:
+            label += f" (stopped at t = {r['stopped_at_t']:.0f})"
+        out[name] = {"label": label, "stopped_at_t": r["stopped_at_t"]}
+        if "t" not in r:
+            ax[0].plot([], [], label=label)
+            continue
+        t = np.array(r["t"]) / r["params"]["L"]
+        ax[0].semilogy(t, np.maximum(r["roll_amplitude"], 1e-7), label=label)
+        ax[1].plot(t, r["nu_top"])
+        ax[2].plot(t, r["t_max"])
+        late = len(t) // 2
+        out[name] |= {"t_max": float(np.max(r["t_max"])), "nu_top_late": float(np.mean(r["nu_top"][late:])),
+                      "nu_bottom_late": float(np.mean(r["nu_bottom"][late:])),
+                      "amplitude_late": float(np.mean(r["roll_amplitude"][late:]))}
+    ax[0].set_ylabel("roll amplitude")
+    ax[1].set_ylabel("Nu at the top wall (out)")
+    ax[2].set_ylabel("hottest particle T (T_b = 1.75)")
+    for a in ax:
+        a.set_xlabel(r"t $\sqrt{T_m}/L$")
+    ax[0].legend(fontsize=7)
+    fig.suptitle("eps = 1.5, 8 Ra_c, N = 1269, h = 4: the wall rules and the conduction operator", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def extract(convection_only: bool = False) -> None:
     DATA.mkdir(exist_ok=True)
+    if (HERE / "runs" / CONVECTION_FOLDER).exists():
+        print("wrote data/convection.json:", ", ".join(extract_convection()))
+        print("wrote data/fields/conv_*.csv:", "; ".join(extract_convection_fields()))
+    if (HERE / "runs" / RULES_FOLDER).exists():
+        print("wrote data/wall_rules.json:", ", ".join(extract_wall_rules()))
+    if convection_only:
+        return
     runs = HERE / "runs"
     kept = {}
     for name, label in GROWTH_RUNS:
@@ -383,10 +482,113 @@ def figures(out: Path) -> dict:
                                                             "density_interior_spread", "dPdy", "minus_rho_g")}
         results["conduction"]["decay_rate"] = conduction["wave"]["decay_rate"]
         results["conduction"]["decay_theory_cp"] = conduction["wave"]["theory_cp"]
+    if (DATA / "convection.json").exists():
+        results["convection"] = figure_convection(out / "convection.png")
+        results["convection"]["fields"] = figure_convection_fields(out / "convection_fields.png")
+    if (DATA / "wall_rules.json").exists():
+        results["wall_rules"] = figure_wall_rules(out / "wall_rules.png")
     if (DATA / "difference_form.json").exists():
         results["difference_form"] = json.loads((DATA / "difference_form.json").read_text())
     (out / "results.json").write_text(json.dumps(results, indent=1) + "\n")
     return results
+
+
+def convection_measures(s: dict) -> dict:
+    """One convection run: its growth (or decay) rate, and over the last third of the run the
+    mean and spread of the roll amplitude and the three Nusselt numbers (flux, bottom wall in,
+    top wall out), and the coldest and hottest particle."""
+    p = s["params"]
+    t, a = np.array(s["t"]), np.array(s["roll_amplitude"])
+    out: dict = {"Ra_over_Ra_c": p["Ra_over_Ra_c"], "epsilon": p["epsilon"], "n": p["n_particles"], "L": p["L"],
+                 "t_end": float(t[-1])}
+    i_max = int(np.argmax(a))
+    if a[i_max] > 30 * a[0]:
+        # A roll that grew: the rate between 3x the start and a tenth of its largest amplitude.
+        use = (a > 3 * a[0]) & (a < 0.1 * a[i_max]) & (t < t[i_max])
+        out["grew"] = True
+    else:
+        # From the largest swing of the starting mode down to 3e-5 (the particle noise is 1e-5).
+        below = np.nonzero((t > t[i_max]) & (a < 3e-5))[0]
+        end = t[below[0]] if len(below) else t[-1]
+        use = (t >= t[i_max]) & (t <= end)
+        out["grew"] = False
+    out["rate"] = float(np.polyfit(t[use], np.log(a[use]), 1)[0]) if use.sum() >= 3 else None
+    out["rate_window"] = [float(t[use][0]), float(t[use][-1])] if use.any() else None
+    late = t >= t[0] + (2.0 / 3.0) * (t[-1] - t[0])
+    for key in ("roll_amplitude", "nu_enthalpy", "nu_bottom", "nu_top"):
+        v = np.array(s[key])[late]
+        out[key] = {"mean": float(v.mean()), "std": float(v.std())}
+    out["t_min"] = float(np.min(s["t_min"]))
+    out["t_max"] = float(np.max(s["t_max"]))
+    case = ls.CompressibleCase.from_spam(height=p["L"], t_bottom=p["T_bottom"], t_top=p["T_top"], g=p["g"],
+                                         eta=p["eta"], kappa=p["kappa"])
+    out["rate_fluid"] = float(ls.compressible_growth_rate(case, math.pi, 32).real / p["L"])
+    return out
+
+
+def figure_convection(path: Path) -> dict:
+    """The convecting layer (eps = 1.5, one-pass conduction, split walls): roll amplitudes,
+    growth rates against the fluid theory, Nu against Ra."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    runs = json.loads((DATA / "convection.json").read_text())
+    measures = {name: convection_measures(s) for name, s in runs.items()}
+    fig, ax = plt.subplots(1, 3, figsize=(16, 4.6))
+    for name, s in sorted(runs.items(), key=lambda kv: (kv[1]["params"]["n_particles"], kv[1]["params"]["Ra_over_Ra_c"])):
+        p = s["params"]
+        style = "-" if p["epsilon"] == 1.5 else ":"
+        ax[0].semilogy(np.array(s["t"]) / p["L"], np.maximum(s["roll_amplitude"], 1e-7), style, lw=1,
+                       label=f"{p['Ra_over_Ra_c']:.3g} Ra_c, N = {p['n_particles']}, eps = {p['epsilon']}")
+    ax[0].set_xlabel(r"t $\sqrt{T_m}/L$")
+    ax[0].set_ylabel("roll amplitude (v_y on the k L = pi mode)")
+    ax[0].legend(fontsize=5.5, ncol=2)
+    factors = np.geomspace(1.0, 20.0, 24)
+    from dataclasses import replace
+
+    base, ra_c = case_for(1.5)
+    for stiffness, style, label in ((0.0, "-", "fluid"), (SHEAR_MODULUS["4"], "--", "Kelvin-Voigt G_s/P = 0.013")):
+        rates = [ls.compressible_growth_rate(replace(base.at_rayleigh(f * ra_c), lattice_stiffness=stiffness),
+                                             math.pi, 32).real for f in factors]
+        ax[1].semilogx(factors, rates, "k" + style, lw=1, label=label + " (eps = 1.5)")
+    for n, c in ((1269, "C0"), (5076, "C3")):
+        for grew, mfc in ((True, c), (False, "none")):
+            pts = [(m["Ra_over_Ra_c"], m["rate"] * m["L"]) for m in measures.values()
+                   if m["n"] == n and m["epsilon"] == 1.5 and m["grew"] == grew and m["rate"] is not None]
+            if pts:
+                ax[1].semilogx(*zip(*sorted(pts)), "o", color=c, mfc=mfc,
+                               label=f"SPAM N = {n}, " + ("growth" if grew else "decay"))
+    ax[1].axhline(0, color="k", lw=0.5)
+    ax[1].set_xlabel("Ra / Ra_c")
+    ax[1].set_ylabel(r"growth rate [$\sqrt{T_m}/L$]")
+    ax[1].legend(fontsize=7)
+    for n, c in ((1269, "C0"), (5076, "C3")):
+        steady = sorted((m["Ra_over_Ra_c"], m) for m in measures.values()
+                        if m["n"] == n and m["epsilon"] == 1.5 and m["grew"])
+        if not steady:
+            continue
+        f = [x for x, _ in steady]
+        for key, marker, label in (("nu_enthalpy", "o-", "flux"), ("nu_bottom", "^--", "bottom wall (in)"),
+                                   ("nu_top", "v:", "top wall (out)")):
+            ax[2].plot(f, [m[key]["mean"] for _, m in steady], marker, color=c, mfc="none",
+                       label=f"SPAM N = {n}, {label}")
+    ax[2].set_xscale("log")
+    ax[2].set_xlabel("Ra / Ra_c")
+    ax[2].set_ylabel("Nu (last third of each run)")
+    ax[2].legend(fontsize=7)
+    fig.suptitle("eps = 1.5, h = 4, one-pass viscosity and conduction, split image walls", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    out: dict = {"runs": measures}
+    for n in (1269, 5076):
+        pts = sorted((m["Ra_over_Ra_c"], m["rate"]) for m in measures.values()
+                     if m["n"] == n and m["epsilon"] == 1.5 and m["rate"] is not None)
+        if pts:
+            out[f"onset_factor_N{n}"] = zero_crossing([x for x, _ in pts], [y for _, y in pts])
+    return out
 
 
 FIELD_FRAMES = [(0, 0.0), (1, 140.0), (3, 420.0)]
@@ -448,10 +650,77 @@ def figure_fields(path: Path) -> dict:
     return out
 
 
+# The last frame of these convection runs, as mesh averages (data/fields/conv_RUN.csv).
+CONVECTION_FIELDS = ["s27-8", "s54-8", "a27-16-sin1", "a27-16-sin2"]
+
+
+def extract_convection_fields() -> list[str]:
+    out = DATA / "fields"
+    out.mkdir(parents=True, exist_ok=True)
+    done = []
+    for name in CONVECTION_FIELDS:
+        trajectory = HERE / "runs" / CONVECTION_FOLDER / name / "out" / "trajectory.xyz"
+        if not trajectory.exists():
+            continue
+        params = json.loads((trajectory.parent.parent / "params.json").read_text())
+        grid = "50,25" if params["n_particles"] < 2000 else "100,50"
+        tmp = out / f"tmp-{name}"
+        res = subprocess.run([binary(), "fields", str(trajectory), "--frame", "-1", "--grid", grid, "--threads", "1",
+                              "--out", str(tmp)], check=True, capture_output=True, text=True)
+        csv = next(tmp.glob("fields_*.csv"))
+        csv.replace(out / f"conv_{name}.csv")
+        for f in tmp.iterdir():
+            f.unlink()
+        tmp.rmdir()
+        done.append(name + " (" + res.stdout.strip().splitlines()[0] + ")")
+    return done
+
+
+def figure_convection_fields(path: Path) -> dict:
+    """The steady SPAM rolls (mesh averages of the last frame): temperature with the velocity
+    field, and the density, for each run of CONVECTION_FIELDS that was kept."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    runs = json.loads((DATA / "convection.json").read_text())
+    names = [n for n in CONVECTION_FIELDS if (DATA / "fields" / f"conv_{n}.csv").exists() and n in runs]
+    fig, ax = plt.subplots(2, len(names), figsize=(4.2 * len(names), 4.6), squeeze=False)
+    out = {}
+    for col, name in enumerate(names):
+        p = runs[name]["params"]
+        L = p["L"]
+        f = np.loadtxt(DATA / "fields" / f"conv_{name}.csv", delimiter=",", skiprows=1)
+        x, y = np.unique(f[:, 0]), np.unique(f[:, 1])
+        grid = lambda c: f[:, c].reshape(len(y), len(x))  # noqa: E731 (rows of constant y: x fastest)
+        rho, vx, vy, T = grid(2), grid(3), grid(4), grid(5)
+        ax[0, col].pcolormesh(x / L, y / L, T, cmap="coolwarm", vmin=p["T_top"], vmax=p["T_bottom"], shading="auto")
+        step = max(1, len(x) // 16)
+        ax[0, col].quiver(x[::step] / L, y[::step] / L, vx[::step, ::step], vy[::step, ::step], scale=None)
+        ax[1, col].pcolormesh(x / L, y / L, rho, cmap="viridis", shading="auto")
+        # Rolls: sign changes of v_y along the mid-height row.
+        mid = vy[len(y) // 2]
+        rolls = int(np.sum(np.sign(mid) != np.sign(np.roll(mid, 1))))
+        out[name] = {"rolls": rolls, "vy_max": float(np.abs(vy).max()), "t": runs[name]["t"][-1]}
+        ax[0, col].set_title(f"{name}: {p['Ra_over_Ra_c']:.3g} Ra_c, N = {p['n_particles']}, t = {runs[name]['t'][-1]:.0f}\n"
+                             f"T and v (mesh averages), {rolls} rolls", fontsize=8)
+        ax[1, col].set_title("density (mesh average; the mesh sees no images: low at the walls)", fontsize=7)
+    for a in ax.ravel():
+        a.set_aspect("equal")
+        a.set_xticks([])
+        a.set_yticks([])
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return out
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true")
     p.add_argument("--extract", action="store_true")
+    p.add_argument("--convection-only", action="store_true", help="with --extract: data/convection.json alone")
     p.add_argument("--out-dir", default=str(HERE))
     a = p.parse_args()
     out = Path(a.out_dir)
@@ -461,7 +730,7 @@ def main() -> None:
                                             "seconds")} | {"decay": r["wave"]["decay_rate"]}, indent=1))
         return
     if a.extract:
-        extract()
+        extract(a.convection_only)
         return
     figures(out)
 

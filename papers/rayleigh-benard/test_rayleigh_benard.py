@@ -134,3 +134,73 @@ def test_kelvin_voigt_theory_keeps_the_eps_half_layer_still():
     assert all(r > 0 for r in fluid["re"][1:])
     assert all(r < 0 for r in stiff["re"])
     assert math.isclose(fluid["Ra_c"], 3417.34, rel_tol=1e-4)
+
+
+@pytest.fixture(scope="module")
+def convection():
+    """The eps = 1.5 runs with one-pass conduction and the split walls (data/convection.json),
+    measured as reproduce.py measures them."""
+    reproduce = load_reproduce()
+    runs = json.loads((HERE / "data" / "convection.json").read_text())
+    return {name: reproduce.convection_measures(s) for name, s in runs.items()}
+
+
+def test_convecting_rolls_are_steady_and_both_walls_hold(convection):
+    e = EXPECTED["convection"]
+    steady = [m for m in convection.values() if m["epsilon"] == 1.5 and m["grew"]]
+    assert len(steady) >= e["steady_runs_at_least"], sorted(convection)
+    for m in steady:
+        a = m["roll_amplitude"]
+        assert a["std"] < e["amplitude_relative_spread"] * a["mean"], m
+        bottom, top, flux = m["nu_bottom"]["mean"], m["nu_top"]["mean"], m["nu_enthalpy"]["mean"]
+        assert abs(bottom - top) < e["wall_balance"] * bottom, m
+        assert abs(flux - 0.5 * (bottom + top)) < e["flux_vs_walls"] * bottom, m
+        # The walls keep their temperatures: no particle hotter than the hot wall or colder than the
+        # cold one beyond a few per cent (the two-pass runs of data/spam_runs.json reached T = 8.7).
+        assert m["t_max"] < 1.75 * (1 + e["temperature_overshoot"]), m
+        assert m["t_min"] > 0.25 * (1 - e["temperature_overshoot"]), m
+
+
+def test_nusselt_rises_with_rayleigh_and_matches_the_claims(convection):
+    e = EXPECTED["convection"]
+    for n in (1269,):
+        pts = sorted((m["Ra_over_Ra_c"], m["nu_bottom"]["mean"]) for m in convection.values()
+                     if m["n"] == n and m["epsilon"] == 1.5 and m["grew"])
+        nus = [nu for _, nu in pts]
+        assert all(b > a for a, b in zip(nus, nus[1:])), pts
+    for name, nu in e["nu_bottom"].items():
+        assert abs(convection[name]["nu_bottom"]["mean"] - nu) < 0.01, (name, convection[name]["nu_bottom"])
+
+
+def test_spam_onset_lies_between_the_claimed_rayleigh_numbers(convection):
+    e = EXPECTED["convection"]
+    for n, (below, above) in e["onset_bracket"].items():
+        runs = [m for m in convection.values() if m["n"] == int(n) and m["epsilon"] == 1.5]
+        assert all(not m["grew"] for m in runs if m["Ra_over_Ra_c"] <= below * (1 + 1e-9)), runs
+        assert all(m["grew"] for m in runs if m["Ra_over_Ra_c"] >= above * (1 - 1e-9)), runs
+        for bound in (below, above):
+            assert any(math.isclose(m["Ra_over_Ra_c"], bound, rel_tol=1e-9) for m in runs), (n, bound)
+    # Below the SPAM onset the fluid's roll would grow: the lattice stiffness holds it.
+    for m in convection.values():
+        if m["epsilon"] == 1.5 and not m["grew"] and m["Ra_over_Ra_c"] > 1.0:
+            assert m["rate_fluid"] > 0 and m["rate"] < 0, m
+
+
+def test_the_weaker_stratification_does_not_convect(convection):
+    weak = [m for m in convection.values() if m["epsilon"] == 1.0]
+    assert weak and all(not m["grew"] for m in weak), weak
+
+
+def test_two_pass_conduction_at_the_walls_overheats_and_one_pass_holds():
+    """8 Ra_c, eps = 1.5 (data/wall_rules.json): what broke the earlier strongly stratified
+    runs was the two-pass conduction at image walls (particles heated to 5x the hot wall, the
+    top wall's Nu negative), not the sign of the image temperature; the linear rule itself stops."""
+    e = EXPECTED["wall_rules"]
+    runs = json.loads((HERE / "data" / "wall_rules.json").read_text())
+    assert max(runs["tp-pos-8"]["t_max"]) > e["two_pass_t_max_above"]
+    assert runs["tp-split-8"]["stopped_at_t"] is not None
+    assert runs["op-lin-8"]["stopped_at_t"] < e["linear_stops_before_t"]
+    for name in ("op-pos-8", "op-split-8", "op-geo-8"):
+        r = runs[name]
+        assert r["stopped_at_t"] is None and max(r["t_max"]) < e["one_pass_t_max_below"], name
+        assert min(r["nu_top"][len(r["t"]) // 2:]) > 1.5, name
