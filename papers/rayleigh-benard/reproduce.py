@@ -219,6 +219,17 @@ def failed_runs(folder: Path) -> list[dict]:
 CONVECTION_FOLDER = "s5"
 
 
+def pair_amplitude(cols, params, pairs: int) -> float:
+    """Amplitude of v_y on `pairs` roll pairs, cos(2 pi pairs x/W + phase) sin(pi y/L), phase-free
+    (pairs = 1 is analyse.roll_amplitude)."""
+    L, W = params["L"], params["width"]
+    x, y = cols["pos"][:, 0], cols["pos"][:, 1]
+    s = np.sin(math.pi * y / L)
+    a = [float(cols["vel"][:, 1] @ phi / (phi @ phi))
+         for phi in (np.cos(2 * math.pi * pairs * x / W) * s, np.sin(2 * math.pi * pairs * x / W) * s)]
+    return math.hypot(*a)
+
+
 def convection_series(run: Path) -> dict:
     """Per frame: roll amplitude, kinetic energy, the flux Nu and the exact wall Nu (the heat the
     images exchange, `analyse.wall_heat`), and the coldest and hottest particle."""
@@ -226,6 +237,7 @@ def convection_series(run: Path) -> dict:
     rows = [analyse.nusselt_of_frame(c, params) for _, c in fr]
     return {"params": params, "t": [m["time"] for m, _ in fr],
             "roll_amplitude": [analyse.roll_amplitude(c, params) for _, c in fr],
+            "two_pair_amplitude": [pair_amplitude(c, params, 2) for _, c in fr],
             "kinetic_energy": [float(0.5 * (c["masses"] * (c["vel"][:, :2] ** 2).sum(1)).sum()) for _, c in fr],
             "nu_enthalpy": [r["enthalpy"] for r in rows], "nu_bottom": [r["wall_bottom"] for r in rows],
             "nu_top": [r["wall_top"] for r in rows],
@@ -500,7 +512,10 @@ def convection_measures(s: dict) -> dict:
     p = s["params"]
     t, a = np.array(s["t"]), np.array(s["roll_amplitude"])
     out: dict = {"Ra_over_Ra_c": p["Ra_over_Ra_c"], "epsilon": p["epsilon"], "n": p["n_particles"], "L": p["L"],
-                 "t_end": float(t[-1])}
+                 "t_end": float(t[-1]), "perturbation": p["perturbation"], "amplitude": p["amplitude"]}
+    if "two_pair_amplitude" in s:
+        late = t >= t[0] + (2.0 / 3.0) * (t[-1] - t[0])
+        out["two_pair_amplitude"] = float(np.mean(np.array(s["two_pair_amplitude"])[late]))
     i_max = int(np.argmax(a))
     if a[i_max] > 30 * a[0]:
         # A roll that grew: the rate between 3x the start and a tenth of its largest amplitude.
@@ -555,8 +570,8 @@ def figure_convection(path: Path) -> dict:
         ax[1].semilogx(factors, rates, "k" + style, lw=1, label=label + " (eps = 1.5)")
     for n, c in ((1269, "C0"), (5076, "C3")):
         for grew, mfc in ((True, c), (False, "none")):
-            pts = [(m["Ra_over_Ra_c"], m["rate"] * m["L"]) for m in measures.values()
-                   if m["n"] == n and m["epsilon"] == 1.5 and m["grew"] == grew and m["rate"] is not None]
+            pts = [(m["Ra_over_Ra_c"], m["rate"] * m["L"]) for m in measures.values() if m["n"] == n and
+                   m["epsilon"] == 1.5 and m["perturbation"] == "mode" and m["grew"] == grew and m["rate"] is not None]
             if pts:
                 ax[1].semilogx(*zip(*sorted(pts)), "o", color=c, mfc=mfc,
                                label=f"SPAM N = {n}, " + ("growth" if grew else "decay"))
@@ -565,8 +580,9 @@ def figure_convection(path: Path) -> dict:
     ax[1].set_ylabel(r"growth rate [$\sqrt{T_m}/L$]")
     ax[1].legend(fontsize=7)
     for n, c in ((1269, "C0"), (5076, "C3")):
-        steady = sorted((m["Ra_over_Ra_c"], m) for m in measures.values()
-                        if m["n"] == n and m["epsilon"] == 1.5 and m["grew"])
+        steady = sorted(((m["Ra_over_Ra_c"], m) for m in measures.values()
+                         if m["n"] == n and m["epsilon"] == 1.5 and m["perturbation"] == "mode" and m["grew"]),
+                        key=lambda fm: fm[0])
         if not steady:
             continue
         f = [x for x, _ in steady]
@@ -585,7 +601,7 @@ def figure_convection(path: Path) -> dict:
     out: dict = {"runs": measures}
     for n in (1269, 5076):
         pts = sorted((m["Ra_over_Ra_c"], m["rate"]) for m in measures.values()
-                     if m["n"] == n and m["epsilon"] == 1.5 and m["rate"] is not None)
+                     if m["n"] == n and m["epsilon"] == 1.5 and m["perturbation"] == "mode" and m["rate"] is not None)
         if pts:
             out[f"onset_factor_N{n}"] = zero_crossing([x for x, _ in pts], [y for _, y in pts])
     return out

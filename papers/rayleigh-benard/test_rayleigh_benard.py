@@ -147,25 +147,28 @@ def convection():
 
 def test_convecting_rolls_are_steady_and_both_walls_hold(convection):
     e = EXPECTED["convection"]
-    steady = [m for m in convection.values() if m["epsilon"] == 1.5 and m["grew"]]
+    steady = [m for m in convection.values() if m["epsilon"] == 1.5 and m["grew"] and m["perturbation"] == "mode"]
     assert len(steady) >= e["steady_runs_at_least"], sorted(convection)
     for m in steady:
+        # Tolerances per resolution: at N = 1269 (L = 6.3 h) the no-slip images' work (THEORY.md
+        # 9.6) leaves heat out above heat in by up to 3.4% (16 Ra_c); at N = 5076 by < 1%.
+        tol = e["tolerances"][str(m["n"])]
         a = m["roll_amplitude"]
         assert a["std"] < e["amplitude_relative_spread"] * a["mean"], m
         bottom, top, flux = m["nu_bottom"]["mean"], m["nu_top"]["mean"], m["nu_enthalpy"]["mean"]
-        assert abs(bottom - top) < e["wall_balance"] * bottom, m
-        assert abs(flux - 0.5 * (bottom + top)) < e["flux_vs_walls"] * bottom, m
+        assert abs(bottom - top) < tol["wall_balance"] * bottom, m
+        assert abs(flux - 0.5 * (bottom + top)) < tol["flux_vs_walls"] * bottom, m
         # The walls keep their temperatures: no particle hotter than the hot wall or colder than the
-        # cold one beyond a few per cent (the two-pass runs of data/spam_runs.json reached T = 8.7).
-        assert m["t_max"] < 1.75 * (1 + e["temperature_overshoot"]), m
-        assert m["t_min"] > 0.25 * (1 - e["temperature_overshoot"]), m
+        # cold one beyond a few per cent (the two-pass runs of data/wall_rules.json reached T = 8.9).
+        assert m["t_max"] < 1.75 * (1 + tol["temperature_overshoot"]), m
+        assert m["t_min"] > 0.25 * (1 - tol["temperature_overshoot"]), m
 
 
 def test_nusselt_rises_with_rayleigh_and_matches_the_claims(convection):
     e = EXPECTED["convection"]
     for n in (1269,):
         pts = sorted((m["Ra_over_Ra_c"], m["nu_bottom"]["mean"]) for m in convection.values()
-                     if m["n"] == n and m["epsilon"] == 1.5 and m["grew"])
+                     if m["n"] == n and m["epsilon"] == 1.5 and m["grew"] and m["perturbation"] == "mode")
         nus = [nu for _, nu in pts]
         assert all(b > a for a, b in zip(nus, nus[1:])), pts
     for name, nu in e["nu_bottom"].items():
@@ -175,14 +178,14 @@ def test_nusselt_rises_with_rayleigh_and_matches_the_claims(convection):
 def test_spam_onset_lies_between_the_claimed_rayleigh_numbers(convection):
     e = EXPECTED["convection"]
     for n, (below, above) in e["onset_bracket"].items():
-        runs = [m for m in convection.values() if m["n"] == int(n) and m["epsilon"] == 1.5]
+        runs = [m for m in convection.values() if m["n"] == int(n) and m["epsilon"] == 1.5 and m["perturbation"] == "mode"]
         assert all(not m["grew"] for m in runs if m["Ra_over_Ra_c"] <= below * (1 + 1e-9)), runs
         assert all(m["grew"] for m in runs if m["Ra_over_Ra_c"] >= above * (1 - 1e-9)), runs
         for bound in (below, above):
             assert any(math.isclose(m["Ra_over_Ra_c"], bound, rel_tol=1e-9) for m in runs), (n, bound)
     # Below the SPAM onset the fluid's roll would grow: the lattice stiffness holds it.
     for m in convection.values():
-        if m["epsilon"] == 1.5 and not m["grew"] and m["Ra_over_Ra_c"] > 1.0:
+        if m["epsilon"] == 1.5 and m["perturbation"] == "mode" and not m["grew"] and m["Ra_over_Ra_c"] > 1.0:
             assert m["rate_fluid"] > 0 and m["rate"] < 0, m
 
 
@@ -204,3 +207,24 @@ def test_two_pass_conduction_at_the_walls_overheats_and_one_pass_holds():
         r = runs[name]
         assert r["stopped_at_t"] is None and max(r["t_max"]) < e["one_pass_t_max_below"], name
         assert min(r["nu_top"][len(r["t"]) // 2:]) > 1.5, name
+
+
+def test_two_roll_pairs_are_a_long_transient_not_a_second_attractor():
+    """16 Ra_c, N = 1269: started on two roll pairs the layer keeps them (the two-pair mode
+    above the one-pair one, a lower Nu) for a long time, then turns into the one roll pair of the
+    sin1 start, with its Nu."""
+    e = EXPECTED["attractors"]
+    runs = json.loads((HERE / "data" / "convection.json").read_text())
+    two, one = runs["a27-16-sin2-long"], runs["a27-16-sin1"]
+    t = two["t"]
+    a1, a2 = two["roll_amplitude"], two["two_pair_amplitude"]
+    held = [ti for ti, x, y in zip(t, a1, a2) if ti > 300 and y > x]
+    switch = next(ti for ti, x, y in zip(t, a1, a2) if ti > 300 and x > y)
+    assert switch >= e["two_pairs_held_at_least"] and max(held) < switch, switch
+    during = [nu for ti, nu in zip(t, two["nu_bottom"]) if 1000 < ti < switch - 300]
+    third = len(t) * 2 // 3
+    late_two = sum(two["nu_bottom"][third:]) / len(two["nu_bottom"][third:])
+    late_one = sum(one["nu_bottom"][len(one["t"]) // 2:]) / len(one["nu_bottom"][len(one["t"]) // 2:])
+    assert sum(during) / len(during) < late_one - e["nu_gap_at_least"], (during, late_one)
+    assert abs(late_two - late_one) < 0.03 * late_one, (late_two, late_one)
+    assert all(x > y for x, y in zip(a1[third:], a2[third:]))

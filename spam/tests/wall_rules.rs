@@ -165,9 +165,9 @@ fn the_split_rule_holds_both_wall_temperatures_at_strong_stratification() {
     let width = engine.neighbourhood().bx.lengths()[0];
     let conduction = KAPPA * (T_BOTTOM - T_TOP) / height * width;
     let mut integrator = Integrator::<2>::new(IntegratorKind::VelocityVerlet);
-    // 1200 time units, 4.3 diffusion times L^2 rho c_p/kappa.
+    // 600 time units, 2.1 diffusion times L^2 rho c_p/kappa (the slowest mode decays by e^-21).
     let dt = 0.2;
-    for _ in 0..6000 {
+    for _ in 0..3000 {
         integrator.step(&mut engine, &mut state, dt).expect("step");
     }
     integrator.evaluate(&mut engine, &mut state).expect("evaluate");
