@@ -288,18 +288,19 @@ def figure_wall_rules(path: Path) -> dict:
     runs = json.loads((DATA / "wall_rules.json").read_text())
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
     out = {}
-    for name, r in sorted(runs.items()):
+    for k, (name, r) in enumerate(sorted(runs.items())):
+        colour = f"C{k}"
         label = f"{r['image_temperature']} images, {r['conduction']} conduction"
         if r["stopped_at_t"] is not None:
             label += f" (stopped at t = {r['stopped_at_t']:.0f})"
         out[name] = {"label": label, "stopped_at_t": r["stopped_at_t"]}
         if "t" not in r:
-            ax[0].plot([], [], label=label)
+            ax[0].plot([], [], color=colour, label=label)
             continue
         t = np.array(r["t"]) / r["params"]["L"]
-        ax[0].semilogy(t, np.maximum(r["roll_amplitude"], 1e-7), label=label)
-        ax[1].plot(t, r["nu_top"])
-        ax[2].plot(t, r["t_max"])
+        ax[0].semilogy(t, np.maximum(r["roll_amplitude"], 1e-7), color=colour, label=label)
+        ax[1].plot(t, r["nu_top"], color=colour)
+        ax[2].plot(t, r["t_max"], color=colour)
         late = len(t) // 2
         out[name] |= {"t_max": float(np.max(r["t_max"])), "nu_top_late": float(np.mean(r["nu_top"][late:])),
                       "nu_bottom_late": float(np.mean(r["nu_bottom"][late:])),

@@ -228,3 +228,20 @@ def test_two_roll_pairs_are_a_long_transient_not_a_second_attractor():
     assert sum(during) / len(during) < late_one - e["nu_gap_at_least"], (during, late_one)
     assert abs(late_two - late_one) < 0.03 * late_one, (late_two, late_one)
     assert all(x > y for x, y in zip(a1[third:], a2[third:]))
+
+
+def test_spam_onset_falls_with_resolution_toward_the_kelvin_voigt_layer(convection):
+    """The interpolated zero crossings of the growth rate (reproduce.figure_convection's) against
+    the fluid (1) and the Kelvin-Voigt layer with the lattice's G_s/P = 0.013 (h = 4)."""
+    reproduce = load_reproduce()
+    e = EXPECTED["convection"]["onset_factor"]
+    onset = {}
+    for n in (1269, 5076):
+        pts = sorted((m["Ra_over_Ra_c"], m["rate"]) for m in convection.values()
+                     if m["n"] == n and m["epsilon"] == 1.5 and m["perturbation"] == "mode" and m["rate"] is not None)
+        onset[n] = reproduce.zero_crossing([x for x, _ in pts], [y for _, y in pts])
+        assert abs(onset[n] - e[str(n)]) < 1e-3, (n, onset[n])
+    kv = reproduce.theory_curves([2.0, 2.2, 2.4, 3.0])["1.5/0.013"]
+    kv_onset = reproduce.zero_crossing(kv["factor"], kv["re"])
+    assert abs(kv_onset - e["kelvin_voigt_0.013"]) < 0.02, kv_onset
+    assert onset[1269] > onset[5076] > kv_onset > 2.0
