@@ -7,6 +7,7 @@
 #   runs/s5/s54-F   N = 5076 (54 rows), 8000-12000 steps (dt 0.3 and 0.25 below 3 Ra_c)
 #   runs/s5/e1-F    eps = G = 1 at N = 1269 (no convection: the lattice stiffness wins)
 #   runs/s5/a27-16-* one roll pair against two at the start, 16 Ra_c, N = 1269
+#   runs/s5/s108-8   N = 20196, 8 Ra_c
 # N = 1269: 45-110 s a run, N = 5076: 5-10 min a run, on one thread of this busy machine.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
@@ -33,3 +34,5 @@ for f in 3 4; do run s54-$f 54 1.5 $f 8000 200; done
 # Below 3 Ra_c the conductive limit of the larger kappa needs a shorter step.
 run s54-2 54 1.5 2 8000 200 mode 1e-3 0.3
 run s54-1.5 54 1.5 1.5 9000 200 mode 1e-3 0.25
+# N = 20196 (108 rows), 8 Ra_c, started at 1e-2 (the growth phase is 4x longer than at N = 1269): ~25 min.
+run s108-8 108 1.5 8 9000 500 mode 1e-2 0.3

@@ -569,7 +569,7 @@ def figure_convection(path: Path) -> dict:
         rates = [ls.compressible_growth_rate(replace(base.at_rayleigh(f * ra_c), lattice_stiffness=stiffness),
                                              math.pi, 32).real for f in factors]
         ax[1].semilogx(factors, rates, "k" + style, lw=1, label=label + " (eps = 1.5)")
-    for n, c in ((1269, "C0"), (5076, "C3")):
+    for n, c in ((1269, "C0"), (5076, "C3"), (20196, "C2")):
         for grew, mfc in ((True, c), (False, "none")):
             pts = [(m["Ra_over_Ra_c"], m["rate"] * m["L"]) for m in measures.values() if m["n"] == n and
                    m["epsilon"] == 1.5 and m["perturbation"] == "mode" and m["grew"] == grew and m["rate"] is not None]
@@ -580,7 +580,7 @@ def figure_convection(path: Path) -> dict:
     ax[1].set_xlabel("Ra / Ra_c")
     ax[1].set_ylabel(r"growth rate [$\sqrt{T_m}/L$]")
     ax[1].legend(fontsize=7)
-    for n, c in ((1269, "C0"), (5076, "C3")):
+    for n, c in ((1269, "C0"), (5076, "C3"), (20196, "C2")):
         steady = sorted(((m["Ra_over_Ra_c"], m) for m in measures.values()
                          if m["n"] == n and m["epsilon"] == 1.5 and m["perturbation"] == "mode" and m["grew"]),
                         key=lambda fm: fm[0])
