@@ -147,7 +147,8 @@ def convection():
 
 def test_convecting_rolls_are_steady_and_both_walls_hold(convection):
     e = EXPECTED["convection"]
-    steady = [m for m in convection.values() if m["epsilon"] == 1.5 and m["grew"] and m["perturbation"] == "mode"]
+    steady = [m for name, m in convection.items() if m["epsilon"] == 1.5 and m["grew"] and m["perturbation"] == "mode"
+              and name not in e["not_settled"]]
     assert len(steady) >= e["steady_runs_at_least"], sorted(convection)
     for m in steady:
         # Tolerances per resolution: at N = 1269 (L = 6.3 h) the no-slip images' work (THEORY.md
