@@ -134,3 +134,115 @@ def test_kelvin_voigt_theory_keeps_the_eps_half_layer_still():
     assert all(r > 0 for r in fluid["re"][1:])
     assert all(r < 0 for r in stiff["re"])
     assert math.isclose(fluid["Ra_c"], 3417.34, rel_tol=1e-4)
+
+
+@pytest.fixture(scope="module")
+def convection():
+    """The eps = 1.5 runs with one-pass conduction and the split walls (data/convection.json),
+    measured as reproduce.py measures them."""
+    reproduce = load_reproduce()
+    runs = json.loads((HERE / "data" / "convection.json").read_text())
+    return {name: reproduce.convection_measures(s) for name, s in runs.items()}
+
+
+def test_convecting_rolls_are_steady_and_both_walls_hold(convection):
+    e = EXPECTED["convection"]
+    steady = [m for name, m in convection.items() if m["epsilon"] == 1.5 and m["grew"] and m["perturbation"] == "mode"
+              and name not in e["not_settled"]]
+    assert len(steady) >= e["steady_runs_at_least"], sorted(convection)
+    for m in steady:
+        # Tolerances per resolution: at N = 1269 (L = 6.3 h) the no-slip images' work (THEORY.md
+        # 9.6) leaves heat out above heat in by up to 3.4% (16 Ra_c); at N = 5076 by < 1%.
+        tol = e["tolerances"][str(m["n"])]
+        a = m["roll_amplitude"]
+        assert a["std"] < e["amplitude_relative_spread"] * a["mean"], m
+        bottom, top, flux = m["nu_bottom"]["mean"], m["nu_top"]["mean"], m["nu_enthalpy"]["mean"]
+        assert abs(bottom - top) < tol["wall_balance"] * bottom, m
+        assert abs(flux - 0.5 * (bottom + top)) < tol["flux_vs_walls"] * bottom, m
+        # The walls keep their temperatures: no particle hotter than the hot wall or colder than the
+        # cold one beyond a few per cent (the two-pass runs of data/wall_rules.json reached T = 8.9).
+        assert m["t_max"] < 1.75 * (1 + tol["temperature_overshoot"]), m
+        assert m["t_min"] > 0.25 * (1 - tol["temperature_overshoot"]), m
+
+
+def test_nusselt_rises_with_rayleigh_and_matches_the_claims(convection):
+    e = EXPECTED["convection"]
+    for n in (1269,):
+        pts = sorted((m["Ra_over_Ra_c"], m["nu_bottom"]["mean"]) for m in convection.values()
+                     if m["n"] == n and m["epsilon"] == 1.5 and m["grew"] and m["perturbation"] == "mode")
+        nus = [nu for _, nu in pts]
+        assert all(b > a for a, b in zip(nus, nus[1:])), pts
+    for name, nu in e["nu_bottom"].items():
+        assert abs(convection[name]["nu_bottom"]["mean"] - nu) < 0.01, (name, convection[name]["nu_bottom"])
+
+
+def test_spam_onset_lies_between_the_claimed_rayleigh_numbers(convection):
+    e = EXPECTED["convection"]
+    for n, (below, above) in e["onset_bracket"].items():
+        runs = [m for m in convection.values() if m["n"] == int(n) and m["epsilon"] == 1.5 and m["perturbation"] == "mode"]
+        assert all(not m["grew"] for m in runs if m["Ra_over_Ra_c"] <= below * (1 + 1e-9)), runs
+        assert all(m["grew"] for m in runs if m["Ra_over_Ra_c"] >= above * (1 - 1e-9)), runs
+        for bound in (below, above):
+            assert any(math.isclose(m["Ra_over_Ra_c"], bound, rel_tol=1e-9) for m in runs), (n, bound)
+    # Below the SPAM onset the fluid's roll would grow: the lattice stiffness holds it.
+    for m in convection.values():
+        if m["epsilon"] == 1.5 and m["perturbation"] == "mode" and not m["grew"] and m["Ra_over_Ra_c"] > 1.0:
+            assert m["rate_fluid"] > 0 and m["rate"] < 0, m
+
+
+def test_the_weaker_stratification_does_not_convect(convection):
+    weak = [m for m in convection.values() if m["epsilon"] == 1.0]
+    assert weak and all(not m["grew"] for m in weak), weak
+
+
+def test_two_pass_conduction_at_the_walls_overheats_and_one_pass_holds():
+    """8 Ra_c, eps = 1.5 (data/wall_rules.json): what broke the earlier strongly stratified
+    runs was the two-pass conduction at image walls (particles heated to 5x the hot wall, the
+    top wall's Nu negative), not the sign of the image temperature; the linear rule itself stops."""
+    e = EXPECTED["wall_rules"]
+    runs = json.loads((HERE / "data" / "wall_rules.json").read_text())
+    assert max(runs["tp-pos-8"]["t_max"]) > e["two_pass_t_max_above"]
+    assert runs["tp-split-8"]["stopped_at_t"] is not None
+    assert runs["op-lin-8"]["stopped_at_t"] < e["linear_stops_before_t"]
+    for name in ("op-pos-8", "op-split-8", "op-geo-8"):
+        r = runs[name]
+        assert r["stopped_at_t"] is None and max(r["t_max"]) < e["one_pass_t_max_below"], name
+        assert min(r["nu_top"][len(r["t"]) // 2:]) > 1.5, name
+
+
+def test_two_roll_pairs_are_a_long_transient_not_a_second_attractor():
+    """16 Ra_c, N = 1269: started on two roll pairs the layer keeps them (the two-pair mode
+    above the one-pair one, a lower Nu) for a long time, then turns into the one roll pair of the
+    sin1 start, with its Nu."""
+    e = EXPECTED["attractors"]
+    runs = json.loads((HERE / "data" / "convection.json").read_text())
+    two, one = runs["a27-16-sin2-long"], runs["a27-16-sin1"]
+    t = two["t"]
+    a1, a2 = two["roll_amplitude"], two["two_pair_amplitude"]
+    held = [ti for ti, x, y in zip(t, a1, a2) if ti > 300 and y > x]
+    switch = next(ti for ti, x, y in zip(t, a1, a2) if ti > 300 and x > y)
+    assert switch >= e["two_pairs_held_at_least"] and max(held) < switch, switch
+    during = [nu for ti, nu in zip(t, two["nu_bottom"]) if 1000 < ti < switch - 300]
+    third = len(t) * 2 // 3
+    late_two = sum(two["nu_bottom"][third:]) / len(two["nu_bottom"][third:])
+    late_one = sum(one["nu_bottom"][len(one["t"]) // 2:]) / len(one["nu_bottom"][len(one["t"]) // 2:])
+    assert sum(during) / len(during) < late_one - e["nu_gap_at_least"], (during, late_one)
+    assert abs(late_two - late_one) < 0.03 * late_one, (late_two, late_one)
+    assert all(x > y for x, y in zip(a1[third:], a2[third:]))
+
+
+def test_spam_onset_falls_with_resolution_toward_the_kelvin_voigt_layer(convection):
+    """The interpolated zero crossings of the growth rate (reproduce.figure_convection's) against
+    the fluid (1) and the Kelvin-Voigt layer with the lattice's G_s/P = 0.013 (h = 4)."""
+    reproduce = load_reproduce()
+    e = EXPECTED["convection"]["onset_factor"]
+    onset = {}
+    for n in (1269, 5076):
+        pts = sorted((m["Ra_over_Ra_c"], m["rate"]) for m in convection.values()
+                     if m["n"] == n and m["epsilon"] == 1.5 and m["perturbation"] == "mode" and m["rate"] is not None)
+        onset[n] = reproduce.zero_crossing([x for x, _ in pts], [y for _, y in pts])
+        assert abs(onset[n] - e[str(n)]) < 1e-3, (n, onset[n])
+    kv = reproduce.theory_curves([2.0, 2.2, 2.4, 3.0])["1.5/0.013"]
+    kv_onset = reproduce.zero_crossing(kv["factor"], kv["re"])
+    assert abs(kv_onset - e["kelvin_voigt_0.013"]) < 0.02, kv_onset
+    assert onset[1269] > onset[5076] > kv_onset > 2.0
