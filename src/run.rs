@@ -420,7 +420,8 @@ fn run_scene_d<const D: usize>(
         let description = engine.description.clone();
         // Timed by term, the end-of-step upkeep included, so the summary's "other" share is
         // only what no term accounts for.
-        let mut sims = [Simulation::new(crate::study::counted::timed(engine), stage.scene.integrator, state, bx.clone())];
+        let mut sims =
+            [Simulation::new(crate::study::counted::timed(engine), stage.scene.integrator, state, bx.clone())];
         if let Some((carry, _)) = &resumed {
             carry.restore(&mut sims[0])?;
         }
