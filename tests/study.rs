@@ -1,6 +1,6 @@
 //! `isomorph study` (issue 13): the product of axes over a base scene, measured, written and
 //! charted; failing runs as data points; the bit-reversible leapfrog's exact return; and the
-//! integrator study's headline orders on a small grid.
+//! headlines of the integrator, stability and predictability studies on small grids.
 
 // A test reports a missing metric or a wrong outcome by panicking with what it found.
 #![allow(clippy::panic)]
@@ -191,4 +191,36 @@ fn the_cold_lucy_fluid_is_stable_up_to_the_linear_bound() {
     for dt in [stable, unstable] {
         assert!((dt / bound - 1.0).abs() < 0.2, "stable {stable}, unstable {unstable}, bound {bound}");
     }
+}
+
+/// The predictability study's headline on a small grid (N = 396 instead of 1600, t = 100): the
+/// embedded-atom twins part at the MD twin's Lyapunov rate, that rate does not depend on dt,
+/// and the time they agree to 1e-8 is the round-off's start ln(1e-8/delta_0)/lambda (less a
+/// prefactor), with no trend in dt.
+#[test]
+fn the_embedded_atom_twins_part_at_the_lyapunov_rate_whatever_the_time_step() {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("papers/studies/predictability");
+    let text = std::fs::read_to_string(folder.join("twins.json")).expect("the study's spec");
+    let mut spec: StudySpec = serde_json::from_str(&text).expect("a valid spec");
+    spec.set = vec!["n=400".into()];
+    spec.axes[0].values = vec![0.04.into(), 0.02.into()];
+    spec.duration = Some(100.0);
+    spec.charts.clear();
+    let results = run(&Study::new(spec, &folder).expect("study"), 2);
+    let mut horizons = Vec::new();
+    let mut exponents = Vec::new();
+    for k in 0..2 {
+        assert_eq!(results.runs[k].outcome, Outcome::Completed, "run {k}");
+        let lambda = metric(&results, k, "lyapunov_exponent");
+        let growth = metric(&results, k, "separation_growth_rate");
+        assert!((growth / lambda - 1.0).abs() < 0.15, "run {k}: twins part at {growth}, lambda {lambda}");
+        let start = metric(&results, k, "force_difference_t0");
+        let horizon = metric(&results, k, "agreement_time_1e_8");
+        let estimate = (1e-8 / start).ln() / lambda;
+        assert!((0.6..1.1).contains(&(horizon / estimate)), "run {k}: horizon {horizon} against {estimate}");
+        horizons.push(horizon);
+        exponents.push(lambda);
+    }
+    assert!((exponents[1] / exponents[0] - 1.0).abs() < 0.1, "lambda against dt: {exponents:?}");
+    assert!((horizons[1] / horizons[0] - 1.0).abs() < 0.2, "horizon against dt: {horizons:?}");
 }
