@@ -7,22 +7,22 @@
     PY=$(bash validation/setup.sh | tail -n 1)
     $PY -m pytest -q papers/rayleigh-benard/test_rayleigh_benard.py
 
-The binary is $ISOMORPH_BIN, else ./target/release/isomorph (built with cargo if missing).
+The binary is $ISOMORPH_BIN, else ./target/release/isomorph (built with cargo if missing;
+papers/common.py, the header the papers' checks share).
 """
 
 import json
 import math
-import os
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
 HERE = Path(__file__).resolve().parent
-REPO = HERE.parent.parent
 EXPECTED = json.loads((HERE / "expected.json").read_text())
 sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parent))
+import common  # noqa: E402  (papers/common.py: the papers' shared test header)
 
 
 def load_reproduce():
@@ -40,21 +40,7 @@ def load_reproduce():
     return module
 
 
-@pytest.fixture(scope="module")
-def quick(tmp_path_factory):
-    out = tmp_path_factory.mktemp("rayleigh-benard")
-    env = dict(os.environ)
-    if not env.get("ISOMORPH_BIN"):
-        exe = REPO / "target" / "release" / "isomorph"
-        if not exe.exists():
-            subprocess.run(["cargo", "build", "--release"], cwd=REPO, check=True)
-        env["ISOMORPH_BIN"] = str(exe)
-    env.setdefault("OMP_NUM_THREADS", "1")
-    res = subprocess.run([sys.executable, str(HERE / "reproduce.py"), "--quick", "--out-dir", str(out)],
-                         cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stdout + res.stderr
-    assert (out / "conduction_quick.png").stat().st_size > 10_000
-    return json.loads((out / "results_quick.json").read_text())
+quick = common.quick_fixture(HERE, "conduction_quick.png", needs_binary=True, env={"OMP_NUM_THREADS": "1"})
 
 
 def test_conduction_nusselt_is_one_and_heat_in_equals_heat_out(quick):
