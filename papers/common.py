@@ -60,6 +60,20 @@ def run_quick(folder: Path, out: Path, *, needs_binary: bool = False, env: dict 
     return json.loads((out / "results_quick.json").read_text())
 
 
+def load_reproduce(folder: Path, name: str):
+    """`folder/reproduce.py` imported under its own module `name`: the papers' test files share
+    one pytest session and each folder has a `reproduce.py` of its own."""
+    import importlib.util
+
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(name, folder / "reproduce.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
 def assert_figures(out: Path, *names: str, min_bytes: int = 10_000) -> None:
     """Each figure was written and is more than an empty canvas."""
     for name in names:

@@ -26,18 +26,8 @@ import common  # noqa: E402  (papers/common.py: the papers' shared test header)
 
 
 def load_reproduce():
-    """This folder's reproduce.py, under its own name: the other papers' test files run in
-    the same pytest session and have a `reproduce` module of their own."""
-    import importlib.util
-
-    name = "rayleigh_benard_reproduce"
-    if name in sys.modules:
-        return sys.modules[name]
-    spec = importlib.util.spec_from_file_location(name, HERE / "reproduce.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    """This folder's reproduce.py, under its own module name (papers/common.py)."""
+    return common.load_reproduce(HERE, "rayleigh_benard_reproduce")
 
 
 quick = common.quick_fixture(HERE, "conduction_quick.png", needs_binary=True, env={"OMP_NUM_THREADS": "1"})

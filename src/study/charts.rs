@@ -211,6 +211,18 @@ fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, position: SeriesLabelPosition, 
         .map_err(plot_error)
 }
 
+/// One curve of `chart`: line and points in the `k`-th colour, labelled in the legend.
+fn curve<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, k: usize, label: String, data: &[(f64, f64)]) -> Result<()> {
+    let colour = COLOURS[k % COLOURS.len()];
+    chart
+        .draw_series(LineSeries::new(data.to_vec(), colour.stroke_width(2)))
+        .map_err(plot_error)?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+    chart.draw_series(data.iter().map(|&p| Circle::new(p, 4, colour.filled()))).map_err(plot_error)?;
+    Ok(())
+}
+
 /// A `width x height` PNG at `path`, drawn by `draw` on a white canvas.
 fn png(
     path: &Path,
@@ -355,15 +367,9 @@ fn error_cost(
             .label("Pareto front")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.35).stroke_width(8)));
         for (k, (label, points)) in series.iter().enumerate() {
-            let colour = COLOURS[k % COLOURS.len()];
             let data: Vec<(f64, f64)> = points.iter().map(|(c, e)| (c.log10(), e.log10())).collect();
             let slope = fits[k].slope.map(|s| format!(" (slope {s:.2})")).unwrap_or_default();
-            chart
-                .draw_series(LineSeries::new(data.clone(), colour.stroke_width(2)))
-                .map_err(plot_error)?
-                .label(format!("{label}{slope}"))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
-            chart.draw_series(data.iter().map(|&p| Circle::new(p, 4, colour.filled()))).map_err(plot_error)?;
+            curve(&mut chart, k, format!("{label}{slope}"), &data)?;
         }
         if !failed.is_empty() {
             let top = y1 - 0.02 * (y1 - y0);
@@ -543,14 +549,8 @@ fn line_chart(
                 .legend(|(x, y)| TriangleMarker::new((x + 10, y), 6, BLACK.filled()));
         }
         for (k, ((label, _), data)) in series.iter().zip(&transformed).enumerate() {
-            let colour = COLOURS[k % COLOURS.len()];
             let slope = fits[k].slope.map(|s| format!(" (slope {s:.3})")).unwrap_or_default();
-            chart
-                .draw_series(LineSeries::new(data.clone(), colour.stroke_width(2)))
-                .map_err(plot_error)?
-                .label(format!("{label}{slope}"))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
-            chart.draw_series(data.iter().map(|&p| Circle::new(p, 4, colour.filled()))).map_err(plot_error)?;
+            curve(&mut chart, k, format!("{label}{slope}"), data)?;
         }
         legend(&mut chart, SeriesLabelPosition::UpperLeft, 14)
     })?;

@@ -11,7 +11,6 @@ The binary is $ISOMORPH_BIN, else the validation's find_binary (cargo build --re
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 import tempfile
 from pathlib import Path
@@ -19,17 +18,13 @@ from pathlib import Path
 import pytest
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent.parent))
+import common  # noqa: E402  (papers/common.py: the papers' shared test helpers)
 
 
 def load():
-    name = "three_codes_reproduce"
-    if name in sys.modules:
-        return sys.modules[name]
-    spec = importlib.util.spec_from_file_location(name, HERE / "reproduce.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    """This folder's reproduce.py, under its own module name (papers/common.py)."""
+    return common.load_reproduce(HERE, "three_codes_reproduce")
 
 
 @pytest.fixture(scope="module")
