@@ -47,16 +47,17 @@ def pair_amplitude(cols, params, pairs: int) -> float:
 
 
 def flow_series(run: Path, nusselt: bool = True) -> dict:
-    """Per frame: the one-, two- and three-pair roll amplitudes, max |v_y|, and (with `nusselt`)
-    the flux Nu and the exact wall Nu (`analyse.wall_heat`)."""
+    """Per frame: the one-, two- and three-pair roll amplitudes, max |v_y|, the kinetic energy,
+    and (with `nusselt`) the flux Nu and the exact wall Nu (`analyse.wall_heat`)."""
     params = json.loads((run / "params.json").read_text())
     out: dict = {"params": params, "t": [], "roll_amplitude": [], "two_pair_amplitude": [],
-                 "three_pair_amplitude": [], "max_vy": [], "nu_enthalpy": [], "nu_bottom": [], "nu_top": []}
+                 "three_pair_amplitude": [], "max_vy": [], "kinetic_energy": [], "nu_enthalpy": [], "nu_bottom": [], "nu_top": []}
     for meta, c in analyse.frames(str(trajectory(run))):
         out["t"].append(meta["time"])
         for key, pairs in (("roll_amplitude", 1), ("two_pair_amplitude", 2), ("three_pair_amplitude", 3)):
             out[key].append(pair_amplitude(c, params, pairs))
         out["max_vy"].append(float(np.abs(c["vel"][:, 1]).max()))
+        out["kinetic_energy"].append(float(0.5 * (c["masses"] * (c["vel"][:, :2] ** 2).sum(1)).sum()))
         if nusselt:
             nu = analyse.nusselt_of_frame(c, params)
             out["nu_enthalpy"].append(nu["enthalpy"])
@@ -68,8 +69,10 @@ def flow_series(run: Path, nusselt: bool = True) -> dict:
 # ---------------------------------------------------------------- the third resolution
 
 def extract_onset() -> list[str]:
-    """data/onset20k.json: each run, with its continuation (RUN + "b", started from RUN's final
-    state with the clock at 0) appended on RUN's clock."""
+    """data/onset20k.json: each run under runs/onset/s108-* (onset_runs.sh: each made in
+    segments continued with `isomorph run --resume`, so one trajectory), with a continuation
+    RUN + "b" (started from RUN's final state with the clock at 0), where there is one, appended
+    on RUN's clock."""
     kept = {}
     for run in sorted((RUNS / "onset").glob("s108-*")):
         if run.name.endswith("b") or not trajectory(run).exists():
@@ -87,7 +90,24 @@ def extract_onset() -> list[str]:
             s["continued_from_t"] = t0
         kept[run.name] = s
     (DATA / "onset20k.json").write_text(json.dumps(kept) + "\n")
-    return list(kept)
+    # The step check (onset_dt_runs.sh): N = 1269 and 5076 near onset at two steps.
+    dt = {run.name: flow_series(run) for run in sorted((RUNS / "onset" / "dt").glob("d*")) if trajectory(run).exists()}
+    if dt:
+        (DATA / "onset_dt.json").write_text(json.dumps(dt) + "\n")
+    return list(kept) + list(dt)
+
+
+def step_check(kept: dict) -> dict:
+    """Each run of onset_dt_runs.sh: its envelope rate and starting swing (envelope_rate), with
+    its step in units of L/sqrt(T_m)."""
+    out = {}
+    for name, s in kept.items():
+        p = s["params"]
+        r = envelope_rate(s)
+        out[name] = {"n": p["n_particles"], "Ra_over_Ra_c": p["Ra_over_Ra_c"], "dt": p["dt"], "dt_L": p["dt"] / p["L"],
+                     "rate": r["rate"], "window_L": r["window_L"], "swing_peak": r["swing_peak"],
+                     "max": float(total_perturbation(s).max())}
+    return out
 
 
 def log_rate(t, a, t_from: float, t_to: float) -> float | None:
@@ -97,6 +117,106 @@ def log_rate(t, a, t_from: float, t_to: float) -> float | None:
     if use.sum() < 3:
         return None
     return float(np.polyfit(t[use], np.log(a[use]), 1)[0])
+
+
+# ---------------------------------------------------------------- growth or decay, alike at every N
+
+# The roll modes exchange energy (at N = 20196 the one-, two- and three-pair amplitudes swap while
+# their sum holds), and the starting mode swings as a standing (elastic) oscillation: neither the
+# one-pair amplitude nor its last few frames say whether the perturbation grows. The measure:
+# the total perturbation A = sqrt(a_1^2 + a_2^2) (v_y on one and two roll pairs: the pairs kept at
+# every N; a_3 is kept only at N = 20196, where the rate with it is reported beside), its envelope
+# sqrt(<A^2>) (the mean of A^2 over the trailing ENVELOPE_PERIOD_L, about one swing: for a mode
+# growing or decaying as exp(s t) while it oscillates or trades energy with the others, <A^2>
+# goes as exp(2 s t)), and the least-squares rate of ln envelope over t sqrt(T_m)/L from
+# ENVELOPE_FROM_L (after the starting swing) to ENVELOPE_TO_L, or to where A first passes
+# ENVELOPE_STOP (a roll near saturation, 0.2-0.3: the end of the linear growth), whichever is
+# first.
+ENVELOPE_FROM_L = 20.0
+ENVELOPE_TO_L = 60.0
+ENVELOPE_PERIOD_L = 10.0
+ENVELOPE_STOP = 0.1
+# Between the largest starting swing (max A at 8-20 L/sqrt(T_m)) of a 1e-3 run that decays
+# (8.6e-3, N = 1269, 3 Ra_c) and the smallest of one that grows (9.5e-3, N = 5076, 3 Ra_c).
+SWING_THRESHOLD = 9.0e-3
+PAIR_KEYS = {1: "roll_amplitude", 2: "two_pair_amplitude", 3: "three_pair_amplitude"}
+
+
+def total_perturbation(s: dict, pairs=(1, 2)) -> np.ndarray:
+    return np.sqrt(sum(np.asarray(s[PAIR_KEYS[k]], dtype=float) ** 2 for k in pairs))
+
+
+def swing_envelope(t, a, period: float) -> np.ndarray:
+    """sqrt of the mean of a^2 over the trailing `period` (the frames in [t - period, t])."""
+    t, a = np.asarray(t), np.asarray(a)
+    return np.array([math.sqrt(float(np.mean(a[(t >= ti - period - 1e-9) & (t <= ti)] ** 2))) for ti in t])
+
+
+def envelope_rate(s: dict, pairs=(1, 2), t_from: float = ENVELOPE_FROM_L, t_to: float = ENVELOPE_TO_L,
+                  period: float = ENVELOPE_PERIOD_L, stop: float = ENVELOPE_STOP) -> dict:
+    """The growth (> 0) or decay rate, in sqrt(T_m)/L, of the total perturbation's envelope over
+    the stated window (see ENVELOPE_*), with the window and the envelope at its ends."""
+    p = s["params"]
+    t = np.asarray(s["t"]) / p["L"]
+    a = total_perturbation(s, pairs)
+    env = swing_envelope(t, a, period)
+    end = min(t_to, float(t[-1]))
+    over = np.nonzero((t >= t_from) & (a > stop))[0]
+    if len(over):
+        end = min(end, float(t[over[0]]))
+    use = (t >= t_from) & (t <= end + 1e-9)
+    swing = (t >= 8.0) & (t <= t_from)
+    out = {"swing_peak": float(a[swing].max()) if swing.any() else None,"Ra_over_Ra_c": p["Ra_over_Ra_c"], "n": p["n_particles"], "amplitude": p["amplitude"], "pairs": list(pairs),
+           "window_L": [t_from, end], "frames": int(use.sum()), "rate": None, "t_end_L": float(t[-1])}
+    # The growth phase of a run that grows: the rate of ln A from its first passage above 1e-2
+    # (where every run that grows has left the swing) to its first above ENVELOPE_STOP.
+    g = growth_window_rate(t, a, 1e-2, stop)
+    out["growth_phase_rate"], out["growth_phase_L"] = g["rate"], g.get("window")
+    if use.sum() >= 3:
+        out["rate"] = float(np.polyfit(t[use], np.log(env[use]), 1)[0])
+        out["envelope_from"] = float(env[use][0])
+        out["envelope_to"] = float(env[use][-1])
+        # The same fit on each half of the window: a rate that changes sign inside the window
+        # (decay, then growth) shows here.
+        tu, eu = t[use], np.log(env[use])
+        half = tu <= 0.5 * (tu[0] + tu[-1])
+        out["rate_halves"] = [float(np.polyfit(tu[m], eu[m], 1)[0]) if m.sum() >= 3 else None for m in (half, ~half)]
+    return out
+
+
+def ln_ra_crossing(points) -> dict | None:
+    """The zero of the rate, interpolated in ln Ra between the last decaying and the first growing
+    run (points: (Ra/Ra_c, rate), every measured Ra), as the README's onsets are."""
+    pts = sorted((f, r) for f, r in points if r is not None)
+    for (f0, r0), (f1, r1) in zip(pts, pts[1:]):
+        if r0 <= 0.0 < r1:
+            l0, l1 = math.log(f0), math.log(f1)
+            return {"onset": math.exp(l0 + (l1 - l0) * (-r0) / (r1 - r0)), "between": [f0, f1], "rates": [r0, r1]}
+    return None
+
+
+def onset_by_envelope(onset: dict, convection: dict) -> dict:
+    """The envelope rate of every eps = 1.5 mode-started run at N = 1269, 5076 (convection.json)
+    and 20196 (onset20k.json), and the onset interpolated at each N; at N = 20196 also with the
+    three-pair amplitude added and on the one-pair amplitude alone, as checks of the measure."""
+    runs = {k: v for k, v in convection.items()
+            if v["params"]["perturbation"] == "mode" and v["params"]["epsilon"] == 1.5 and v["params"]["amplitude"] < 5e-3}
+    runs.update(onset)  # (a run started larger, as the amplitude check, is measured but not interpolated)
+    out: dict = {"window": {"from_L": ENVELOPE_FROM_L, "to_L": ENVELOPE_TO_L, "period_L": ENVELOPE_PERIOD_L,
+                            "stop": ENVELOPE_STOP}, "runs": {}, "onset": {}}
+    for name, s in runs.items():
+        r = envelope_rate(s)
+        if "three_pair_amplitude" in s:
+            r["rate_123"] = envelope_rate(s, (1, 2, 3))["rate"]
+            r["rate_1"] = envelope_rate(s, (1,))["rate"]
+        out["runs"][name] = r
+    small = [r for r in out["runs"].values() if r["amplitude"] < 5e-3]
+    for n in sorted({r["n"] for r in small}):
+        out["onset"][str(n)] = ln_ra_crossing([(r["Ra_over_Ra_c"], r["rate"]) for r in small if r["n"] == n])
+    for key in ("rate_123", "rate_1"):
+        pts = [(r["Ra_over_Ra_c"], r.get(key)) for r in small if r["n"] == 20196]
+        out["onset"]["20196_" + key[5:]] = ln_ra_crossing(pts)
+    return out
 
 
 # ---------------------------------------------------------------- Lyapunov
@@ -241,53 +361,140 @@ def onset_measures(onset: dict, convection: dict) -> dict:
     return out
 
 
-def figure_onset20k(path: Path, onsets: dict) -> dict:
-    """Left: the roll amplitude on t sqrt(T_m)/L at 3 (and 2) Ra_c for the three resolutions;
-    right: the onset against N beside the Kelvin-Voigt (2.27) and fluid (1) values."""
+def swing_half_period(s: dict, t_from: float = 15.0, t_to: float = ENVELOPE_TO_L, guard: float = 3.0,
+                      floor: float = 1e-4) -> dict:
+    """The median spacing, in L/sqrt(T_m), of the total perturbation's peaks (each the largest A within
+    `guard` either side and above `floor`, 10x the particle noise) between t_from and t_to, before
+    A passes ENVELOPE_STOP: half the period
+    of a standing oscillation (A is phase-free, so it peaks twice a period). For the
+    Kelvin-Voigt layer at G_s/P = 0.013 the oscillating mode has Im s = 0.33-0.35 sqrt(T_m)/L at
+    2-4 Ra_c, a half period pi/Im s of 9.0-9.5."""
+    p = s["params"]
+    t = np.asarray(s["t"]) / p["L"]
+    a = total_perturbation(s)
+    over = np.nonzero((t >= t_from) & (a > ENVELOPE_STOP))[0]
+    stop = min(t_to, float(t[over[0]]) if len(over) else np.inf)
+    peaks = [float(t[i]) for i in range(len(a)) if t_from <= t[i] <= stop and 0 < i < len(a) - 1
+             and a[i] >= a[np.abs(t - t[i]) <= guard].max() and a[i] > floor]
+    # The median spacing: a peak lost where the modes trade energy doubles one spacing.
+    spacing = float(np.median(np.diff(peaks))) if len(peaks) >= 3 else None
+    return {"peaks_L": peaks, "half_period_L": spacing}
+
+
+def figure_onset20k(path: Path, onsets: dict | None = None) -> dict:
+    """Left: the total perturbation A = sqrt(a_1^2 + a_2^2) on t sqrt(T_m)/L at N = 20196 beside
+    N = 1269 and 5076 at 3 and 4 Ra_c; middle: the envelope rate (onset_by_envelope) against
+    Ra/Ra_c at the three N, with the fluid and Kelvin-Voigt theory; right: the onset against N
+    (this measure, and `onsets`, the README's earlier per-run measure, where given)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
+    from dataclasses import replace
 
     onset = json.loads((DATA / "onset20k.json").read_text())
     convection = json.loads((DATA / "convection.json").read_text())
     m = onset_measures(onset, convection)
-    fig, ax = plt.subplots(1, 2, figsize=(12, 4.4))
+    env = onset_by_envelope(onset, convection)
+    fig, ax = plt.subplots(1, 3, figsize=(17, 4.6))
     colors = {1269: "C0", 5076: "C3", 20196: "C2"}
     for key, c in sorted(convection.items()):
         q = c["params"]
-        if q["perturbation"] == "mode" and q["epsilon"] == 1.5 and round(q["Ra_over_Ra_c"], 6) in (2.0, 3.0):
-            ax[0].semilogy(np.array(c["t"]) / q["L"], c["roll_amplitude"], "-" if q["Ra_over_Ra_c"] > 2.5 else "--",
-                           color=colors[q["n_particles"]], lw=1, label=f"N = {q['n_particles']}, {q['Ra_over_Ra_c']:.3g} Ra_c")
-    for name, s in onset.items():
+        if key in env["runs"] and round(q["Ra_over_Ra_c"], 6) in (3.0, 4.0):
+            ax[0].semilogy(np.array(c["t"]) / q["L"], total_perturbation(c), "-" if q["Ra_over_Ra_c"] > 3.5 else "--",
+                           color=colors[q["n_particles"]], lw=0.8, alpha=0.6,
+                           label=f"N = {q['n_particles']}, {q['Ra_over_Ra_c']:.3g} Ra_c")
+    styles = {3.0: "--", 4.0: "-", 5.0: "-.", 6.0: (0, (1, 1))}
+    for name, s in sorted(onset.items(), key=lambda kv: kv[1]["params"]["Ra_over_Ra_c"]):
         q = s["params"]
-        ax[0].semilogy(np.array(s["t"]) / q["L"], s["roll_amplitude"], "-" if q["Ra_over_Ra_c"] > 2.5 else "--",
-                       color=colors[20196], lw=2, label=f"N = 20196, {q['Ra_over_Ra_c']:.3g} Ra_c")
-    ax[0].set_xlim(0, 60)
+        f = round(q["Ra_over_Ra_c"], 6)
+        big = q["amplitude"] > 5e-3
+        ax[0].semilogy(np.array(s["t"]) / q["L"], total_perturbation(s), ls=":" if big else styles.get(f, "-"),
+                       color="k" if big else colors[20196], lw=1.8,
+                       label=f"N = 20196, {f:.3g} Ra_c" + (f", start {q['amplitude']:g}" if big else ""))
+    ax[0].axvspan(ENVELOPE_FROM_L, ENVELOPE_TO_L, color="0.9", zorder=0)
+    ax[0].axhline(ENVELOPE_STOP, color="0.6", lw=0.8)
+    ax[0].axhline(SWING_THRESHOLD, color="C1", lw=0.8, ls="--")
+    ax[0].text(31.0, SWING_THRESHOLD * 1.15, "starting swing: grows above, decays below", color="C1", fontsize=7)
+    ax[0].set_xlim(0, 62)
+    ax[0].set_ylim(1e-5, 0.5)
     ax[0].set_xlabel(r"t $\sqrt{T_m}/L$")
-    ax[0].set_ylabel("roll amplitude")
-    ax[0].legend(fontsize=7)
-    pts = sorted((int(k.split("N")[1]), v) for k, v in onsets.items() if v is not None)
-    if pts:
-        ax[1].semilogx(*zip(*pts), "ko-", label="SPAM onset (interpolated in ln Ra)")
-    for name, r in m.items():
-        if not r["grew_30x"]:
-            decays = r["envelope_rate"] is not None and r["envelope_rate"] < 0
-            what = (f"decays (swing peaks at {r['envelope_rate']:+.3f} sqrt(T_m)/L): onset above" if decays
-                    else f"undecided at t = {r['t_end_L']:.1f} L")
-            ax[1].semilogx([r["n"]], [r["Ra_over_Ra_c"]], "^" if decays else "o", color=colors[20196], mfc="none",
-                           ms=9, label=f"N = {r['n']}: {r['Ra_over_Ra_c']:.3g} Ra_c {what}")
-    ax[1].axhline(KELVIN_VOIGT_ONSET, color="k", ls="--", lw=1, label="Kelvin-Voigt, G_s/P = 0.013")
-    ax[1].axhline(1.0, color="k", ls=":", lw=1, label="fluid")
-    ax[1].set_xlabel("N")
-    ax[1].set_ylabel("onset Ra / Ra_c")
-    ax[1].set_xlim(800, 3e4)
-    ax[1].set_ylim(0, 3.6)
+    ax[0].set_ylabel(r"total perturbation $\sqrt{a_1^2 + a_2^2}$ (v_y on 1 and 2 roll pairs)")
+    ax[0].legend(fontsize=6.5, ncol=2, loc="lower right")
+    import reproduce as rp
+    import linear_stability as ls_
+
+    base, ra_c = rp.case_for(1.5)
+    factors = np.geomspace(1.5, 8.0, 16)
+    for stiffness, style, label in ((0.0, "-", "fluid"), (rp.SHEAR_MODULUS["4"], "--", "Kelvin-Voigt G_s/P = 0.013")):
+        rates = [ls_.compressible_growth_rate(replace(base.at_rayleigh(f * ra_c), lattice_stiffness=stiffness), math.pi,
+                                              32).real for f in factors]
+        ax[1].semilogx(factors, rates, "k" + style, lw=1, label=label)
+    for n in (1269, 5076, 20196):
+        pts = sorted((r["Ra_over_Ra_c"], r["rate"]) for name, r in env["runs"].items()
+                     if r["n"] == n and r["rate"] is not None and onset.get(name, {}).get("params", {}).get("amplitude", 1e-3) < 5e-3)
+        if pts:
+            ax[1].semilogx(*zip(*pts), "o-", color=colors[n], lw=1, label=f"SPAM N = {n}")
+        o = env["onset"].get(str(n))
+        if o:
+            ax[1].semilogx([o["onset"]], [0.0], "x", color=colors[n], ms=10, mew=2)
+    ax[1].axhline(0, color="k", lw=0.5)
+    ax[1].set_xticks([1.5, 2, 3, 4, 5, 6, 8])
+    ax[1].xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+    ax[1].xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax[1].set_xlabel("Ra / Ra_c")
+    ax[1].set_ylabel(r"envelope rate [$\sqrt{T_m}/L$], window " + f"{ENVELOPE_FROM_L:g}-{ENVELOPE_TO_L:g} L")
     ax[1].legend(fontsize=7)
+    pts = sorted((int(n), o["onset"]) for n, o in env["onset"].items() if n.isdigit() and o)
+    if pts:
+        ax[2].semilogx(*zip(*pts), "ko-", label="SPAM onset, envelope rate (interpolated in ln Ra)")
+    if onsets:
+        old = sorted((int(k.split("N")[1]), v) for k, v in onsets.items() if v is not None)
+        if old:
+            ax[2].semilogx(*zip(*old), "s", color="0.5", mfc="none", label="earlier measure (README table)")
+    for n, o in env["onset"].items():
+        if n.isdigit() and not o:
+            rates = sorted((r["Ra_over_Ra_c"], r["rate"]) for r in env["runs"].values() if r["n"] == int(n) and r["rate"] is not None)
+            low = max(f for f, r in rates if r <= 0)
+            ax[2].semilogx([int(n)], [low], "^", color=colors[int(n)], ms=9, label=f"N = {n}: above {low:.3g} Ra_c (bound)")
+    ax[2].axhline(KELVIN_VOIGT_ONSET, color="k", ls="--", lw=1, label="Kelvin-Voigt, G_s/P = 0.013")
+    ax[2].axhline(1.0, color="k", ls=":", lw=1, label="fluid")
+    ax[2].set_xlabel("N")
+    ax[2].set_ylabel("onset Ra / Ra_c")
+    ax[2].set_xlim(800, 3e4)
+    ax[2].set_ylim(0, 7)
+    ax[2].legend(fontsize=7)
+    fig.suptitle("eps = G = 1.5, h = 4, one-pass viscosity and conduction, split walls, started on the fluid eigenmode "
+                 "at max v_y = 1e-3", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    return m
+    dt = DATA / "onset_dt.json"
+    return {"runs": m, "envelope": env, "half_period": half_periods(onset, convection),
+            "step_check": step_check(json.loads(dt.read_text())) if dt.exists() else None}
+
+
+def half_periods(onset: dict, convection: dict) -> dict:
+    """swing_half_period of every run that env measures, with the Kelvin-Voigt (G_s/P = 0.013)
+    half period pi/Im s of the oscillating mode at the same Ra."""
+    import reproduce as rp
+    import linear_stability as ls_
+    from dataclasses import replace
+
+    base, ra_c = rp.case_for(1.5)
+    out = {}
+    runs = {k: v for k, v in convection.items()
+            if v["params"]["perturbation"] == "mode" and v["params"]["epsilon"] == 1.5 and v["params"]["amplitude"] < 5e-3}
+    runs.update(onset)
+    for name, s in runs.items():
+        f = s["params"]["Ra_over_Ra_c"]
+        z = ls_.compressible_growth_rate(replace(base.at_rayleigh(f * ra_c), lattice_stiffness=rp.SHEAR_MODULUS["4"]),
+                                          math.pi, 32)
+        out[name] = swing_half_period(s) | {"n": s["params"]["n_particles"], "Ra_over_Ra_c": f,
+                                            "kelvin_voigt_half_period_L": math.pi / abs(z.imag) if z.imag else None,
+                                            "kelvin_voigt_rate": z.real}
+    return out
 
 
 def lyapunov_measures(kept: dict) -> dict:

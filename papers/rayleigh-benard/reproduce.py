@@ -4,7 +4,7 @@
     python reproduce.py --quick --out-dir D   # the conduction-state check: one SPAM run (~15 s)
     python reproduce.py --extract             # data/*.json from the long runs in runs/ (long_runs.sh)
     python reproduce.py --extract --convection-only   # data/convection.json from runs/s5 (convection_runs.sh)
-    python reproduce.py --extract --onset-only        # data/onset20k.json (onset_runs.sh); also
+    python reproduce.py --extract --onset-only        # data/onset20k.json, onset_dt.json (onset_runs.sh, onset_dt_runs.sh); also
                                                       # --lyapunov-only, --attractors-only
 
 The quick check (test_rayleigh_benard.py runs it in the test command): N = 1269 (27 rows), h = 2.5,
