@@ -223,7 +223,7 @@ Exits with an error if any problem fails its tolerance."
 scenes at the conditions LAMMPS is timed at (2D triangular lattice at number density 1, h = 3, \
 skin 0.3, dt = 0.01, kT = 0.01, velocity Verlet), after a warm-up, on thread pools of the given sizes.\n\n\
 Models: lucy (MD pair potential / SPAM P = rho^2/2) and eam (MD embedded-atom / SPAM \
-P = rho^3 - rho^2). `--list half` times the serial half list (half the pair work).\n\n\
+P = rho^3 - rho^2). `--list full` times the full list (each pair under both particles, twice the pair work; the default half list stores each pair once).\n\n\
 Continuum models (SPAM only; the eam scene's fluid carrying heat, c_v = 1): continuum (no \
 viscosity, no conduction: what is off costs nothing, so it should time like `eam` SPAM), \
 continuum-viscous (eta = 0.1, eta_V = 0.05), continuum-conducting (kappa = 0.1), continuum-full \
@@ -250,8 +250,8 @@ isomorph bench --engine spam --model eam,continuum,continuum-viscous,continuum-c
         /// Timed steps per measurement.
         #[arg(long, default_value_t = 200)]
         steps: u64,
-        /// Neighbour list: full (parallel) or half (serial).
-        #[arg(long, default_value = "full")]
+        /// Neighbour list: half (the default path: each pair once) or full (each pair twice).
+        #[arg(long, default_value = "half")]
         list: String,
         /// Print JSON.
         #[arg(long)]

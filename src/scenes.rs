@@ -19,7 +19,7 @@ pub const LUCY: &str = r#"{
   "integrator": "velocity-verlet",
   "dt": 0.05,
   "steps": 2000,
-  "neighbour": { "skin": 0.3, "list": "full" },
+  "neighbour": { "skin": 0.3, "list": "half" },
   "output": { "every": 0, "thermo_every": 10, "formats": ["extxyz"] }
 }"#;
 
@@ -42,7 +42,7 @@ pub const EAM: &str = r#"{
   "integrator": "velocity-verlet",
   "dt": 0.05,
   "steps": 2000,
-  "neighbour": { "skin": 0.3, "list": "full" },
+  "neighbour": { "skin": 0.3, "list": "half" },
   "output": { "every": 0, "thermo_every": 10, "formats": ["extxyz"] }
 }"#;
 

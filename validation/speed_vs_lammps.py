@@ -175,7 +175,7 @@ def main():
     ap.add_argument("--kt", default="0.01,0.05", help="temperatures (default 0.01,0.05)")
     ap.add_argument("--threads", default="1,2", help="thread counts (default 1,2)")
     ap.add_argument("--models", default=",".join(MODELS), help=f"models (default {','.join(MODELS)})")
-    ap.add_argument("--list", default="full", choices=["full", "half"], help="isomorph's list (default full)")
+    ap.add_argument("--list", default="half", choices=["full", "half"], help="isomorph's list (default half, the scenes' default)")
     ap.add_argument("--repeat", type=int, default=3, help="timed runs per case (default 3)")
     ap.add_argument("--seconds", type=float, default=3.0, help="aim of each timed run (default 3 s)")
     ap.add_argument("--quick", action="store_true", help="N = 1e3, 1e4 (2D) and 1e4 (3D), kT 0.01, 2 repeats")

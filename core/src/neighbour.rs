@@ -20,8 +20,9 @@ use rayon::prelude::*;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ListKind {
-    /// Each pair once, under the lower index (`j > i`): half the pair work, but the
-    /// Newton's-third-law scatter to `j` makes the pair loops serial.
+    /// Each pair once, under the lower index (`j > i`): half the pair work. The
+    /// Newton's-third-law scatter to `j` runs in parallel over slabs of cell layers, each
+    /// into its own scratch, added in a fixed order: the same bits on any number of threads.
     Half,
     /// Each pair under both particles: twice the pair work, no write conflicts, so the
     /// pair loops run in parallel and give the same bits on any number of threads.
@@ -78,6 +79,148 @@ pub struct NeighbourList<const D: usize> {
     built_unwrapped: bool,
     /// Largest displacement since the build, at the last `maintain`.
     last_displacement: f64,
+    half_split: HalfSplit,
+}
+
+/// Most slabs a half list's rows are split into: enough to share among threads, few enough
+/// that the slabs' scratch (each slab's own layers and one layer either side) stays small.
+const MAX_SLABS: usize = 32;
+const _: () = assert!(MAX_SLABS <= 256, "a particle's slab is stored in a byte");
+
+/// A run of whole cell layers (along the last axis) of a half list: its rows are summed
+/// serially into a scratch that covers its own layers and one layer either side, which is
+/// all a row can scatter into (a row's neighbours lie in the adjacent cells).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Slab {
+    /// Ranks (places in cell order) of the slab's own particles: `start..end`.
+    pub(crate) start: u32,
+    pub(crate) end: u32,
+    /// End of the ranks of the slab's first layer; start of those of its last.
+    pub(crate) first_end: u32,
+    pub(crate) last_start: u32,
+    /// The rank of the scratch's first slot (cyclically: a periodic last axis wraps) and its
+    /// length.
+    pub(crate) base: u32,
+    pub(crate) len: u32,
+    /// Whether the slab before (after) it scatters into its first (last) layer.
+    pub(crate) has_prev: bool,
+    pub(crate) has_next: bool,
+}
+
+impl Slab {
+    /// The scratch slot of the particle at `rank` (which lies in the slab's layers or the
+    /// layer either side), of `n` ranks in all.
+    #[inline(always)]
+    pub(crate) fn slot(&self, rank: u32, n: u32) -> usize {
+        // Branch-free: below `base` only where the scratch wraps past the last rank.
+        let t = rank.wrapping_sub(self.base);
+        t.wrapping_add(n * u32::from(rank < self.base)) as usize
+    }
+}
+
+/// How a half list's rows are shared out so that the sums are the same bits on any number
+/// of threads: the particles in cell order (`rank`, `order`), cut into slabs of whole cell
+/// layers whose number depends only on the grid. Each slab sums its rows in cell order into
+/// its own scratch; a particle's value is then its slabs' scratch values added in slab order.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct HalfSplit {
+    /// `rank[i]`: particle `i`'s place in cell order.
+    pub(crate) rank: Vec<u32>,
+    /// `order[k]`: the particle at place `k`.
+    pub(crate) order: Vec<u32>,
+    /// `slab[i]`: the slab of particle `i`.
+    pub(crate) slab: Vec<u8>,
+    pub(crate) slabs: Vec<Slab>,
+}
+
+impl HalfSplit {
+    /// The slab before / after slab `s` (cyclically).
+    #[inline(always)]
+    pub(crate) fn prev(&self, s: usize) -> usize {
+        if s == 0 { self.slabs.len() - 1 } else { s - 1 }
+    }
+
+    #[inline(always)]
+    pub(crate) fn next(&self, s: usize) -> usize {
+        if s + 1 == self.slabs.len() { 0 } else { s + 1 }
+    }
+
+    fn heap_bytes(&self) -> usize {
+        (self.rank.capacity() + self.order.capacity()) * size_of::<u32>()
+            + self.slab.capacity()
+            + self.slabs.capacity() * size_of::<Slab>()
+    }
+
+    /// The split of `n` particles binned on a grid of `layers` layers along the last axis
+    /// (`layer_start[l]`: the first rank of layer `l`, `layer_start[layers] = n`).
+    fn build(&mut self, members: &[usize], layer_start: &[usize], periodic_last: bool) {
+        let n = members.len();
+        let layers = layer_start.len() - 1;
+        self.order.clear();
+        // members.len() = n <= MAX_INDEX (checked by the caller).
+        self.order.extend(members.iter().map(|&i| i as u32));
+        self.rank.clear();
+        self.rank.resize(n, 0);
+        for (k, &i) in members.iter().enumerate() {
+            self.rank[i] = k as u32;
+        }
+        self.slabs.clear();
+        self.slab.clear();
+        self.slab.resize(n, 0);
+        let count = |l: usize| layer_start[l + 1] - layer_start[l];
+        // Two layers at least per slab, so a particle is scattered into by at most the slabs
+        // either side of its own, and never twice by one.
+        let nslabs = if layers >= 4 { (layers / 2).min(MAX_SLABS) } else { 1 };
+        if nslabs == 1 {
+            self.slabs.push(Slab {
+                start: 0,
+                end: n as u32,
+                first_end: n as u32,
+                last_start: 0,
+                base: 0,
+                len: n as u32,
+                has_prev: false,
+                has_next: false,
+            });
+            return;
+        }
+        let width = layers / nslabs;
+        for s in 0..nslabs {
+            let a = s * width;
+            let b = if s + 1 == nslabs { layers } else { a + width };
+            let lower = if a > 0 {
+                Some(a - 1)
+            } else if periodic_last {
+                Some(layers - 1)
+            } else {
+                None
+            };
+            let upper = if b < layers {
+                Some(b)
+            } else if periodic_last {
+                Some(0)
+            } else {
+                None
+            };
+            let own = layer_start[b] - layer_start[a];
+            let len = own + lower.map_or(0, count) + upper.map_or(0, count);
+            let base = lower.map_or(layer_start[a], |l| layer_start[l]);
+            self.slabs.push(Slab {
+                start: layer_start[a] as u32,
+                end: layer_start[b] as u32,
+                first_end: layer_start[a + 1] as u32,
+                last_start: layer_start[b - 1] as u32,
+                base: base as u32,
+                len: len as u32,
+                has_prev: s > 0 || periodic_last,
+                has_next: s + 1 < nslabs || periodic_last,
+            });
+            for &i in &members[layer_start[a]..layer_start[b]] {
+                // s < MAX_SLABS <= 256.
+                self.slab[i] = s as u8;
+            }
+        }
+    }
 }
 
 /// What decides a list's next rebuild, and with it the order of every pair sum until then:
@@ -126,6 +269,7 @@ impl<const D: usize> NeighbourList<D> {
             built: false,
             built_unwrapped: false,
             last_displacement: 0.0,
+            half_split: HalfSplit::default(),
         })
     }
 
@@ -161,6 +305,12 @@ impl<const D: usize> NeighbourList<D> {
     /// The skin.
     pub fn skin(&self) -> f64 {
         self.skin
+    }
+
+    /// The parallel split of a half list's rows (empty for a full list).
+    #[inline(always)]
+    pub(crate) fn half_split(&self) -> &HalfSplit {
+        &self.half_split
     }
 
     /// Half or full.
@@ -200,6 +350,7 @@ impl<const D: usize> NeighbourList<D> {
             + self.rows.capacity() * size_of::<RowRef>()
             + self.reference.capacity() * size_of::<Vector<D>>()
             + self.shift_table.capacity() * size_of::<Vector<D>>()
+            + self.half_split.heap_bytes()
     }
 
     /// The largest number of entries of any one particle.
@@ -408,6 +559,12 @@ impl<const D: usize> NeighbourList<D> {
         {
             self.built = false;
             return Err(CoreError::NeighbourOverflow { particle, count, capacity });
+        }
+        if kind == ListKind::Half {
+            let stride: usize = grid.counts[..D - 1].iter().product();
+            let layers = grid.counts[D - 1];
+            let layer_start: Vec<usize> = (0..=layers).map(|l| binned.cell_start[l * stride]).collect();
+            self.half_split.build(&binned.members, &layer_start, grid.periodic[D - 1]);
         }
         self.reference.clear();
         self.reference.extend_from_slice(positions);

@@ -5,7 +5,8 @@
 //! The loops are those of [`crate::pairs`] (its one driver): with a full list each particle's row is summed
 //! on its own, in list order, in parallel over a fixed split of particles (never dependent on
 //! the number of threads), so the result is the same bits on any number of threads; with a
-//! half list the loop runs serially and evaluates each pair both ways. The closure receives
+//! half list each pair is evaluated both ways, in parallel over slabs of cell layers added in
+//! a fixed order (the same bits on any number of threads too). The closure receives
 //! `i`, `j`, the displacement `d = x_i - x_j` (with the list's periodic image shift) and
 //! `r^2 = |d|^2`, and returns the contribution of `j` to `i`.
 
@@ -65,7 +66,7 @@ impl<const D: usize> PairSum for VectorScalar<D> {
 /// [`sum_pair_terms`] as a [`RowSum`].
 struct TermSum<F>(F);
 
-impl<'o, const D: usize, T, F> RowSum<D, &'o mut [T]> for TermSum<F>
+impl<const D: usize, T, F> RowSum<D, &mut [T]> for TermSum<F>
 where
     T: PairSum,
     F: Fn(usize, usize, &Vector<D>, f64) -> T + Sync,
@@ -91,20 +92,20 @@ where
     }
 
     #[inline(always)]
-    fn half_pair(&self, i: usize, j: usize, d: &Vector<D>, r2: f64, row: &mut T, out: &mut &'o mut [T]) {
+    fn half_pair(&self, i: usize, j: usize, slot_j: usize, d: &Vector<D>, r2: f64, row: &mut T, out: &mut Vec<T>) {
         *row += (self.0)(i, j, d, r2);
-        out[j] += (self.0)(j, i, &(-d), r2);
+        out[slot_j] += (self.0)(j, i, &(-d), r2);
     }
 
     #[inline(always)]
-    fn half_finish(&self, i: usize, row: T, out: &mut &'o mut [T]) {
-        out[i] += row;
+    fn half_finish(&self, slot_i: usize, row: T, out: &mut Vec<T>) {
+        out[slot_i] += row;
     }
 }
 
 /// `out[i] = sum_j term(i, j, d_ij, r_ij^2)` over the list, `d_ij = x_i - x_j` with the
 /// entry's image shift. Nothing is added for `i` itself. With a half list each stored pair
-/// is evaluated both ways (`term(i, j, d, r2)` to `i`, `term(j, i, -d, r2)` to `j`), serially.
+/// is evaluated both ways (`term(i, j, d, r2)` to `i`, `term(j, i, -d, r2)` to `j`).
 pub fn sum_pair_terms<const D: usize, T, F>(list: &NeighbourList<D>, positions: &[Vector<D>], term: F, out: &mut [T])
 where
     T: PairSum,

@@ -4,11 +4,13 @@
 //! its order and its parallel split are shared, which is what makes SPAM and MD
 //! accumulate their forces in the same order and so lets the Lucy twin agree bit for bit.
 //! With a full list every particle's sum is independent, so the loops run in parallel and
-//! still give the same bits on any number of threads; with a half list they run serially.
+//! still give the same bits on any number of threads; with a half list they run in parallel
+//! over slabs of cell layers, each slab into its own scratch, and a particle's value is its
+//! slabs' scratch values added in slab order, which again no thread count changes.
 //!
 //! Every pair sum (these and [`crate::pair_terms`]) is one [`RowSum`] run by one driver,
 //! [`run_rows`], which owns the full/half skeleton: the parallel split of a full list, the
-//! serial row order and the Newton's-third-law scatter of a half list.
+//! slabs, row order and Newton's-third-law scatter of a half list.
 //!
 //! A particle's neighbours are summed in [`LANES`] interleaved partial sums, combined in a
 //! fixed order at the end: independent chains the processor can overlap and the compiler
@@ -35,8 +37,14 @@ pub(crate) trait Outputs: Send + Sized {
     fn pieces(self, size: usize) -> impl IndexedParallelIterator<Item = Self>;
     /// Writes particle `k`'s value.
     fn set(&mut self, k: usize, value: Self::Value);
-    /// Sets every value to zero (before a half list's scatter).
-    fn clear(&mut self);
+    /// A half-list slab's own accumulator of `len` zeroed values.
+    type Scratch: Send + Sync;
+    /// A zeroed scratch.
+    fn scratch(len: usize) -> Self::Scratch;
+    /// The value in a scratch's `slot`.
+    fn read(scratch: &Self::Scratch, slot: usize) -> Self::Value;
+    /// `a + b`, as the row sums add.
+    fn add(a: Self::Value, b: Self::Value) -> Self::Value;
 }
 
 impl<T: PairSum> Outputs for &mut [T] {
@@ -52,8 +60,18 @@ impl<T: PairSum> Outputs for &mut [T] {
     fn set(&mut self, k: usize, value: T) {
         self[k] = value;
     }
-    fn clear(&mut self) {
-        self.fill(T::zero());
+    type Scratch = Vec<T>;
+    fn scratch(len: usize) -> Vec<T> {
+        vec![T::zero(); len]
+    }
+    #[inline(always)]
+    fn read(scratch: &Vec<T>, slot: usize) -> T {
+        scratch[slot]
+    }
+    #[inline(always)]
+    fn add(mut a: T, b: T) -> T {
+        a += b;
+        a
     }
 }
 
@@ -71,9 +89,17 @@ impl<A: Outputs, B: Outputs> Outputs for (A, B) {
         self.0.set(k, value.0);
         self.1.set(k, value.1);
     }
-    fn clear(&mut self) {
-        self.0.clear();
-        self.1.clear();
+    type Scratch = (A::Scratch, B::Scratch);
+    fn scratch(len: usize) -> Self::Scratch {
+        (A::scratch(len), B::scratch(len))
+    }
+    #[inline(always)]
+    fn read(scratch: &Self::Scratch, slot: usize) -> Self::Value {
+        (A::read(&scratch.0, slot), B::read(&scratch.1, slot))
+    }
+    #[inline(always)]
+    fn add(a: Self::Value, b: Self::Value) -> Self::Value {
+        (A::add(a.0, b.0), B::add(a.1, b.1))
     }
 }
 
@@ -90,23 +116,37 @@ pub(crate) trait RowSum<const D: usize, O: Outputs>: Sync {
     fn half_row(&self) -> Self::Row;
 
     /// The half-list pair `(i, j)`, `d = x_i - x_j` with its shift, `r2 = |d|^2`: adds the
-    /// contribution to `i` into `row` and scatters the one to `j` into `out`.
-    fn half_pair(&self, i: usize, j: usize, d: &Vector<D>, r2: f64, row: &mut Self::Row, out: &mut O);
+    /// contribution to `i` into `row` and scatters the one to `j` into slot `slot_j` of the
+    /// slab's scratch.
+    #[allow(clippy::too_many_arguments)]
+    fn half_pair(
+        &self,
+        i: usize,
+        j: usize,
+        slot_j: usize,
+        d: &Vector<D>,
+        r2: f64,
+        row: &mut Self::Row,
+        out: &mut O::Scratch,
+    );
 
-    /// Adds a finished half-list row into particle `i`'s output.
-    fn half_finish(&self, i: usize, row: Self::Row, out: &mut O);
+    /// Adds a finished half-list row into particle `i`'s slot of the slab's scratch.
+    fn half_finish(&self, slot_i: usize, row: Self::Row, out: &mut O::Scratch);
 }
 
 /// The one full/half pair-loop driver. A full list: each particle's row on its own, in
 /// parallel over a fixed split of particles (never dependent on the number of threads). A
-/// half list: zero the outputs, then the rows serially in particle order, each pair
-/// evaluated once and scattered.
+/// half list: the slabs in parallel, each running its rows in cell order into its own zeroed
+/// scratch, every pair evaluated once and scattered; then each particle's value is the sum
+/// of its slot in the slab before (when that slab reaches its layer), its own slab and the
+/// slab after, in that order. The slabs depend only on the cell grid, so neither step
+/// depends on the number of threads.
 #[inline(always)]
 pub(crate) fn run_rows<const D: usize, O: Outputs, R: RowSum<D, O>>(
     list: &NeighbourList<D>,
     positions: &[Vector<D>],
     sum: &R,
-    mut out: O,
+    out: O,
 ) {
     let shifts = list.shift_table();
     match list.kind() {
@@ -121,19 +161,49 @@ pub(crate) fn run_rows<const D: usize, O: Outputs, R: RowSum<D, O>>(
             });
         }
         ListKind::Half => {
-            out.clear();
-            for i in 0..positions.len() {
-                let xi = positions[i];
-                let (js, ss) = list.entries(i);
-                let mut row = sum.half_row();
-                for (&j, &s) in js.iter().zip(ss) {
-                    let j = j as usize;
-                    let d = (xi - positions[j]) + shifts[s as usize];
-                    let r2 = d.norm_squared();
-                    sum.half_pair(i, j, &d, r2, &mut row, &mut out);
+            let split = list.half_split();
+            // rank.len() = the list's particles <= u32::MAX (checked at build).
+            let n = split.rank.len() as u32;
+            let scratches: Vec<O::Scratch> = split
+                .slabs
+                .par_iter()
+                .map(|slab| {
+                    let mut scratch = O::scratch(slab.len as usize);
+                    for k in slab.start..slab.end {
+                        let i = split.order[k as usize] as usize;
+                        let xi = positions[i];
+                        let (js, ss) = list.entries(i);
+                        let mut row = sum.half_row();
+                        for (&j, &s) in js.iter().zip(ss) {
+                            let j = j as usize;
+                            let d = (xi - positions[j]) + shifts[s as usize];
+                            let r2 = d.norm_squared();
+                            let slot = slab.slot(split.rank[j], n);
+                            sum.half_pair(i, j, slot, &d, r2, &mut row, &mut scratch);
+                        }
+                        sum.half_finish(slab.slot(k, n), row, &mut scratch);
+                    }
+                    scratch
+                })
+                .collect();
+            out.pieces(CHUNK).enumerate().for_each(|(chunk, mut piece)| {
+                let first = chunk * CHUNK;
+                for k in 0..piece.count() {
+                    let r = split.rank[first + k];
+                    let s = split.slab[first + k] as usize;
+                    let slab = &split.slabs[s];
+                    let mut value = O::read(&scratches[s], slab.slot(r, n));
+                    if r < slab.first_end && slab.has_prev {
+                        let p = split.prev(s);
+                        value = O::add(O::read(&scratches[p], split.slabs[p].slot(r, n)), value);
+                    }
+                    if r >= slab.last_start && slab.has_next {
+                        let q = split.next(s);
+                        value = O::add(value, O::read(&scratches[q], split.slabs[q].slot(r, n)));
+                    }
+                    piece.set(k, value);
                 }
-                sum.half_finish(i, row, &mut out);
-            }
+            });
         }
     }
 }
@@ -362,29 +432,30 @@ where
         &self,
         i: usize,
         j: usize,
+        slot_j: usize,
         d: &Vector<D>,
         r2: f64,
         row: &mut Self::Row,
-        out: &mut (&'o mut [Vector<D>], &'o mut [f64]),
+        out: &mut (Vec<Vector<D>>, Vec<f64>),
     ) {
         let f = (self.0)(i, j, r2);
         row.0 += d * f;
-        out.0[j] -= d * f;
+        out.0[slot_j] -= d * f;
         row.1 += f * r2;
-        out.1[j] += 0.5 * f * r2;
+        out.1[slot_j] += 0.5 * f * r2;
     }
 
     #[inline(always)]
-    fn half_finish(&self, i: usize, row: Self::Row, out: &mut (&'o mut [Vector<D>], &'o mut [f64])) {
-        out.0[i] += row.0;
-        out.1[i] += 0.5 * row.1;
+    fn half_finish(&self, slot_i: usize, row: Self::Row, out: &mut (Vec<Vector<D>>, Vec<f64>)) {
+        out.0[slot_i] += row.0;
+        out.1[slot_i] += 0.5 * row.1;
     }
 }
 
 /// [`sum_pair_scalars`] as a [`RowSum`].
 struct ScalarSum<S>(S);
 
-impl<'o, const D: usize, S> RowSum<D, &'o mut [f64]> for ScalarSum<S>
+impl<const D: usize, S> RowSum<D, &mut [f64]> for ScalarSum<S>
 where
     S: Fn(usize, usize, f64) -> f64 + Sync,
 {
@@ -401,14 +472,14 @@ where
     }
 
     #[inline(always)]
-    fn half_pair(&self, i: usize, j: usize, _d: &Vector<D>, r2: f64, row: &mut f64, out: &mut &'o mut [f64]) {
+    fn half_pair(&self, i: usize, j: usize, slot_j: usize, _d: &Vector<D>, r2: f64, row: &mut f64, out: &mut Vec<f64>) {
         *row += (self.0)(i, j, r2);
-        out[j] += (self.0)(j, i, r2);
+        out[slot_j] += (self.0)(j, i, r2);
     }
 
     #[inline(always)]
-    fn half_finish(&self, i: usize, row: f64, out: &mut &'o mut [f64]) {
-        out[i] += row;
+    fn half_finish(&self, slot_i: usize, row: f64, out: &mut Vec<f64>) {
+        out[slot_i] += row;
     }
 }
 
@@ -526,6 +597,62 @@ mod tests {
             assert_eq!(scalars[i].to_bits(), c.to_bits(), "scalar of {i}");
         }
         Ok(())
+    }
+
+    /// A half list over many slabs (2D and 3D, periodic and open): the same sums as a full
+    /// list to rounding, and the same bits on 1, 2 and 3 threads.
+    fn half_slabs_match_the_full_list_on_any_threads<const D: usize>(
+        boundary: Boundary,
+        seed: u64,
+    ) -> crate::Result<()> {
+        let mut rng = Rng::new(seed);
+        let side = if D == 2 { 40.0 } else { 16.0 };
+        let bx = SimulationBox::<D>::new(Vector::<D>::zeros(), Vector::<D>::repeat(side), [boundary; D])?;
+        let n = if D == 2 { 1600 } else { 4096 };
+        let positions: Vec<Vector<D>> = (0..n).map(|_| Vector::<D>::from_fn(|_, _| side * rng.uniform())).collect();
+        let masses: Vec<f64> = (0..n).map(|_| 0.5 + rng.uniform()).collect();
+        let mut full = NeighbourList::<D>::new(1.8, 0.2, ListKind::Full, None)?;
+        let mut half = NeighbourList::<D>::new(1.8, 0.2, ListKind::Half, None)?;
+        full.build(&positions, &bx)?;
+        half.build(&positions, &bx)?;
+        assert!(half.half_split().slabs.len() >= 4, "{} slabs", half.half_split().slabs.len());
+        assert_eq!(2 * half.len(), full.len());
+        // Symmetric, with a square root, like a force scalar; the density's `m_j w`.
+        let force = |i: usize, j: usize, r2: f64| (masses[i] * masses[j]) * (4.0 - r2).max(0.0) * r2.sqrt();
+        let weight = |_: usize, j: usize, r2: f64| masses[j] * (4.0 - r2).max(0.0);
+        let run = |list: &NeighbourList<D>, threads: usize| -> crate::Result<_> {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| crate::CoreError::invalid("threads", e.to_string()))?;
+            Ok(pool.install(|| {
+                let mut forces = vec![Vector::<D>::zeros(); n];
+                let mut virial = vec![0.0; n];
+                let mut density = vec![0.0; n];
+                sum_pair_vectors(list, &positions, force, &mut forces, &mut virial);
+                sum_pair_scalars(list, &positions, weight, &mut density);
+                (forces, virial, density)
+            }))
+        };
+        let (ff, fv, fd) = run(&full, 1)?;
+        let one = run(&half, 1)?;
+        for i in 0..n {
+            assert!((one.0[i] - ff[i]).norm() <= 1e-12 * (1.0 + ff[i].norm()), "force of {i}");
+            assert!((one.1[i] - fv[i]).abs() <= 1e-12 * (1.0 + fv[i].abs()), "virial of {i}");
+            assert!((one.2[i] - fd[i]).abs() <= 1e-12 * (1.0 + fd[i].abs()), "density of {i}");
+        }
+        for threads in [2, 3] {
+            assert!(run(&half, threads)? == one, "{threads} threads");
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn half_lists_are_the_full_sums_in_bits_no_thread_count_changes() -> crate::Result<()> {
+        half_slabs_match_the_full_list_on_any_threads::<2>(Boundary::Periodic, 11)?;
+        half_slabs_match_the_full_list_on_any_threads::<2>(Boundary::Open, 12)?;
+        half_slabs_match_the_full_list_on_any_threads::<3>(Boundary::Periodic, 13)?;
+        half_slabs_match_the_full_list_on_any_threads::<3>(Boundary::Open, 14)
     }
 
     #[test]

@@ -88,7 +88,8 @@ pub struct NeighbourSpec {
     /// Verlet skin (default 0.3).
     #[serde(default = "default_skin")]
     pub skin: f64,
-    /// `full` (parallel, default) or `half` (serial, half the pair work).
+    /// `half` (default: each pair once, half the pair work) or `full` (each pair under both
+    /// particles, twice the work). Both run in parallel with the same bits on any threads.
     #[serde(default = "default_list")]
     pub list: ListKind,
     /// Optional cap on neighbours per particle; exceeding it is an error.
@@ -139,7 +140,7 @@ fn default_skin() -> f64 {
     0.3
 }
 fn default_list() -> ListKind {
-    ListKind::Full
+    ListKind::Half
 }
 fn default_thermo() -> u64 {
     10
