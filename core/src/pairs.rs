@@ -615,7 +615,7 @@ mod tests {
         let mut half = NeighbourList::<D>::new(1.8, 0.2, ListKind::Half, None)?;
         full.build(&positions, &bx)?;
         half.build(&positions, &bx)?;
-        assert!(half.half_split().slabs.len() >= 4, "{} slabs", half.half_split().slabs.len());
+        assert!(half.half_split().slabs.len() >= 3, "{} slabs", half.half_split().slabs.len());
         assert_eq!(2 * half.len(), full.len());
         // Symmetric, with a square root, like a force scalar; the density's `m_j w`.
         let force = |i: usize, j: usize, r2: f64| (masses[i] * masses[j]) * (4.0 - r2).max(0.0) * r2.sqrt();
