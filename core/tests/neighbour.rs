@@ -472,7 +472,8 @@ fn dimensions_whose_shift_codes_do_not_fit_a_byte_are_refused() {
 
 /// The list is held once: its heap stays within an eighth of slack over what its rows need
 /// (5 bytes an entry: a u32 index and a u8 shift), plus a fixed few words per particle (its
-/// row reference, its block's row record, its reference position), however often it is
+/// row reference, its block's row record, its reference position; a half list's split),
+/// however often it is
 /// rebuilt from moved positions and however the rows' sizes change between builds.
 /// Holding it twice during a build (as a copy into particle order did) or keeping a
 /// doubling's slack fails this.
@@ -496,7 +497,10 @@ fn the_list_is_held_once_whatever_the_rebuilds() -> Result<(), CoreError> {
             list.build(&positions, &bx)?;
             let n = positions.len() as f64;
             let needed = 5.0 * list.len() as f64;
-            let per_particle = 12.0 + 8.0 + 16.0;
+            // A half list also keeps its parallel split: each particle's rank, the particle
+            // at each rank (u32s) and its slab (a byte).
+            let split = if kind == ListKind::Half { 9.0 } else { 0.0 };
+            let per_particle = 12.0 + 8.0 + 16.0 + split;
             let bound = 1.125 * needed + 1.125 * per_particle * n + 4096.0;
             let held = list.heap_bytes() as f64;
             assert!(
