@@ -473,8 +473,8 @@ fn dimensions_whose_shift_codes_do_not_fit_a_byte_are_refused() {
 /// The list is held once: its heap stays within an eighth of slack over what its rows need
 /// (5 bytes an entry: a u32 index and a u8 shift), plus a fixed few words per particle (its
 /// row reference, its block's row record, its reference position; a half list's split),
-/// however often it is
-/// rebuilt from moved positions and however the rows' sizes change between builds.
+/// however often it is rebuilt from moved positions and however the rows' sizes change
+/// between builds.
 /// Holding it twice during a build (as a copy into particle order did) or keeping a
 /// doubling's slack fails this.
 #[test]
