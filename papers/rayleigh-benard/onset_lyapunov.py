@@ -25,6 +25,15 @@ sys.path.insert(0, str(HERE))
 import analyse  # noqa: E402
 import linear_stability as ls  # noqa: E402
 
+
+def _reproduce():
+    """This folder's reproduce.py under its own module name: in the test command's one pytest
+    session a bare `import reproduce` finds another paper's (papers/common.py)."""
+    sys.path.insert(0, str(HERE.parent))
+    import common
+
+    return common.load_reproduce(HERE, "rayleigh_benard_reproduce")
+
 DATA = HERE / "data"
 RUNS = HERE / "runs"
 
@@ -422,7 +431,7 @@ def figure_onset20k(path: Path, onsets: dict | None = None) -> dict:
     ax[0].set_xlabel(r"t $\sqrt{T_m}/L$")
     ax[0].set_ylabel(r"total perturbation $\sqrt{a_1^2 + a_2^2}$ (v_y on 1 and 2 roll pairs)")
     ax[0].legend(fontsize=6.5, ncol=2, loc="lower right")
-    import reproduce as rp
+    rp = _reproduce()
     import linear_stability as ls_
 
     base, ra_c = rp.case_for(1.5)
@@ -478,7 +487,7 @@ def figure_onset20k(path: Path, onsets: dict | None = None) -> dict:
 def half_periods(onset: dict, convection: dict) -> dict:
     """swing_half_period of every run that env measures, with the Kelvin-Voigt (G_s/P = 0.013)
     half period pi/Im s of the oscillating mode at the same Ra."""
-    import reproduce as rp
+    rp = _reproduce()
     import linear_stability as ls_
     from dataclasses import replace
 
