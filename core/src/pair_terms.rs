@@ -19,7 +19,7 @@ use std::ops::AddAssign;
 pub type Matrix<const D: usize> = nalgebra::SMatrix<f64, D, D>;
 
 /// A value a pair loop can accumulate: zero, addition in a fixed order.
-pub trait PairSum: Copy + Send + Sync + AddAssign {
+pub trait PairSum: Copy + Send + Sync + AddAssign + 'static {
     /// The additive identity.
     fn zero() -> Self;
 }

@@ -20,8 +20,38 @@ use crate::neighbour::{ListKind, NeighbourList};
 use crate::pair_terms::PairSum;
 use crate::vector::Vector;
 use rayon::prelude::*;
+use std::any::Any;
+use std::sync::Mutex;
 
 const CHUNK: usize = 256;
+
+/// Scratches of earlier half-list passes, kept for the next: at large N a fresh scratch per
+/// slab per pass is a fresh mapping whose pages fault in (a tenth of a step at N = 10^6).
+static SCRATCH_POOL: Mutex<Vec<Box<dyn Any + Send>>> = Mutex::new(Vec::new());
+
+/// More scratches than a few passes' worth of slabs are not kept.
+const POOL_LIMIT: usize = 256;
+
+/// A zeroed scratch of `len` values, reusing a kept one of the same type when there is one.
+fn take_scratch<T: PairSum>(len: usize) -> Vec<T> {
+    let kept = SCRATCH_POOL.lock().ok().and_then(|mut pool| {
+        let k = pool.iter().position(|b| b.is::<Vec<T>>())?;
+        pool.swap_remove(k).downcast::<Vec<T>>().ok()
+    });
+    let mut scratch = kept.map(|b| *b).unwrap_or_default();
+    scratch.clear();
+    scratch.resize(len, T::zero());
+    scratch
+}
+
+/// Keeps a scratch for a later pass.
+fn give_back<T: PairSum>(scratch: Vec<T>) {
+    if let Ok(mut pool) = SCRATCH_POOL.lock()
+        && pool.len() < POOL_LIMIT
+    {
+        pool.push(Box::new(scratch));
+    }
+}
 
 /// Partial sums per particle row.
 pub const LANES: usize = 4;
@@ -45,6 +75,8 @@ pub(crate) trait Outputs: Send + Sized {
     fn read(scratch: &Self::Scratch, slot: usize) -> Self::Value;
     /// `a + b`, as the row sums add.
     fn add(a: Self::Value, b: Self::Value) -> Self::Value;
+    /// Hands a scratch back for reuse.
+    fn recycle(scratch: Self::Scratch);
 }
 
 impl<T: PairSum> Outputs for &mut [T] {
@@ -62,7 +94,10 @@ impl<T: PairSum> Outputs for &mut [T] {
     }
     type Scratch = Vec<T>;
     fn scratch(len: usize) -> Vec<T> {
-        vec![T::zero(); len]
+        take_scratch(len)
+    }
+    fn recycle(scratch: Vec<T>) {
+        give_back(scratch);
     }
     #[inline(always)]
     fn read(scratch: &Vec<T>, slot: usize) -> T {
@@ -92,6 +127,10 @@ impl<A: Outputs, B: Outputs> Outputs for (A, B) {
     type Scratch = (A::Scratch, B::Scratch);
     fn scratch(len: usize) -> Self::Scratch {
         (A::scratch(len), B::scratch(len))
+    }
+    fn recycle(scratch: Self::Scratch) {
+        A::recycle(scratch.0);
+        B::recycle(scratch.1);
     }
     #[inline(always)]
     fn read(scratch: &Self::Scratch, slot: usize) -> Self::Value {
@@ -204,6 +243,7 @@ pub(crate) fn run_rows<const D: usize, O: Outputs, R: RowSum<D, O>>(
                     piece.set(k, value);
                 }
             });
+            scratches.into_iter().for_each(O::recycle);
         }
     }
 }
