@@ -114,6 +114,164 @@ where
     run_rows(list, positions, &TermSum(term), out);
 }
 
+/// A pair term as a type rather than a closure: the pair loop calls its methods inlined
+/// (a closure's body handed to the loop was left as a call per entry), and a half-list pair
+/// is evaluated once for both of its particles, sharing the pair's kernel and common
+/// factors between them.
+pub trait PairTerm<const D: usize>: Sync {
+    /// What a particle's row accumulates.
+    type Value: PairSum;
+
+    /// The contribution of `j` to `i` (`d = x_i - x_j` with the entry's image shift,
+    /// `r2 = |d|^2`): what a full-list entry adds to its row.
+    fn term(&self, i: usize, j: usize, d: &Vector<D>, r2: f64) -> Self::Value;
+
+    /// `(term(i, j, d, r2), term(j, i, -d, r2))`, bit for bit: what a half-list pair adds to
+    /// its two rows. An implementation shares the pair's work between the two ends.
+    #[inline(always)]
+    fn both(&self, i: usize, j: usize, d: &Vector<D>, r2: f64) -> (Self::Value, Self::Value) {
+        (self.term(i, j, d, r2), self.term(j, i, &(-d), r2))
+    }
+
+    /// The part of a pair's value that depends on `r2` alone (a kernel's `w'(r)/r`), which
+    /// the half-list loop computes for a block of pairs before their
+    /// [`both_radial`](Self::both_radial) (independent square roots side by side, not one
+    /// in each pair's chain of dependent operations). Unused by default.
+    #[inline(always)]
+    fn radial(&self, _r2: f64) -> f64 {
+        0.0
+    }
+
+    /// [`both`](Self::both) given `radial(r2)`, bit for bit the same.
+    #[inline(always)]
+    fn both_radial(&self, i: usize, j: usize, d: &Vector<D>, r2: f64, _radial: f64) -> (Self::Value, Self::Value) {
+        self.both(i, j, d, r2)
+    }
+}
+
+/// Half-list pairs per block of [`TypedTermSum`]'s rows.
+const TERM_BLOCK: usize = 8;
+
+/// [`sum_pair_term`] as a [`RowSum`].
+struct TypedTermSum<'p, P>(&'p P);
+
+impl<const D: usize, P: PairTerm<D>> RowSum<D, &mut [P::Value]> for TypedTermSum<'_, P> {
+    type Row = P::Value;
+
+    #[inline(always)]
+    fn full_row(&self, i: usize, js: &[u32], ss: &[u8], positions: &[Vector<D>], shifts: &[Vector<D>]) -> P::Value {
+        let xi = positions[i];
+        let mut acc = P::Value::zero();
+        for (&j, &s) in js.iter().zip(ss) {
+            let j = j as usize;
+            let d = (xi - positions[j]) + shifts[s as usize];
+            let r2 = d.norm_squared();
+            acc += self.0.term(i, j, &d, r2);
+        }
+        acc
+    }
+
+    #[inline(always)]
+    fn half_row(&self) -> P::Value {
+        P::Value::zero()
+    }
+
+    #[inline(always)]
+    fn half_pair(
+        &self,
+        i: usize,
+        j: usize,
+        slot_j: usize,
+        d: &Vector<D>,
+        r2: f64,
+        row: &mut P::Value,
+        out: &mut Vec<P::Value>,
+    ) {
+        let (to_i, to_j) = self.0.both(i, j, d, r2);
+        *row += to_i;
+        out[slot_j] += to_j;
+    }
+
+    #[inline(always)]
+    fn half_finish(&self, slot_i: usize, row: P::Value, out: &mut Vec<P::Value>) {
+        out[slot_i] += row;
+    }
+
+    /// The row's pairs in blocks of [`TERM_BLOCK`] (the last one partial): the block's
+    /// displacements, `r^2` and [`PairTerm::radial`] first, then each pair's values added in
+    /// entry order, as [`half_pair`](RowSum::half_pair) adds them (the same arithmetic, so
+    /// the same bits).
+    #[inline(always)]
+    fn half_pairs(
+        &self,
+        i: usize,
+        js: &[u32],
+        ss: &[u8],
+        positions: &[Vector<D>],
+        shifts: &[Vector<D>],
+        slot: impl Fn(usize) -> usize,
+        row: &mut P::Value,
+        out: &mut Vec<P::Value>,
+    ) {
+        let xi = positions[i];
+        let len = js.len().min(ss.len());
+        let (js, ss) = (&js[..len], &ss[..len]);
+        let blocks = js.chunks_exact(TERM_BLOCK).zip(ss.chunks_exact(TERM_BLOCK));
+        for (jb, sb) in blocks {
+            let mut d = [Vector::<D>::zeros(); TERM_BLOCK];
+            let mut r2 = [0.0f64; TERM_BLOCK];
+            let mut radial = [0.0f64; TERM_BLOCK];
+            for l in 0..TERM_BLOCK {
+                d[l] = (xi - positions[jb[l] as usize]) + shifts[sb[l] as usize];
+                r2[l] = d[l].norm_squared();
+            }
+            for l in 0..TERM_BLOCK {
+                radial[l] = self.0.radial(r2[l]);
+            }
+            for l in 0..TERM_BLOCK {
+                let j = jb[l] as usize;
+                let (to_i, to_j) = self.0.both_radial(i, j, &d[l], r2[l], radial[l]);
+                *row += to_i;
+                out[slot(j)] += to_j;
+            }
+        }
+        // The last, partial block the same way (its unused lanes at r2 = 0).
+        let done = len - len % TERM_BLOCK;
+        let (jt, st) = (&js[done..], &ss[done..]);
+        if !jt.is_empty() {
+            let mut d = [Vector::<D>::zeros(); TERM_BLOCK];
+            let mut r2 = [0.0f64; TERM_BLOCK];
+            let mut radial = [0.0f64; TERM_BLOCK];
+            for ((d, r2), (&j, &s)) in d.iter_mut().zip(r2.iter_mut()).zip(jt.iter().zip(st)) {
+                *d = (xi - positions[j as usize]) + shifts[s as usize];
+                *r2 = d.norm_squared();
+            }
+            for l in 0..TERM_BLOCK {
+                radial[l] = self.0.radial(r2[l]);
+            }
+            for (l, &j) in jt.iter().enumerate().take(TERM_BLOCK) {
+                let j = j as usize;
+                let (to_i, to_j) = self.0.both_radial(i, j, &d[l], r2[l], radial[l]);
+                *row += to_i;
+                out[slot(j)] += to_j;
+            }
+        }
+    }
+}
+
+/// [`sum_pair_terms`] for a [`PairTerm`]: the same loops, order and bits as
+/// `sum_pair_terms(list, positions, |i, j, d, r2| term.term(i, j, d, r2), out)` (given that
+/// [`PairTerm::both`] is the two ends' terms bit for bit), with each half-list pair
+/// evaluated once for both ends.
+pub fn sum_pair_term<const D: usize, P: PairTerm<D>>(
+    list: &NeighbourList<D>,
+    positions: &[Vector<D>],
+    term: &P,
+    out: &mut [P::Value],
+) {
+    run_rows(list, positions, &TypedTermSum(term), out);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -124,6 +282,61 @@ mod tests {
     fn cloud(n: usize, seed: u64) -> Vec<Vector<2>> {
         let mut rng = Rng::new(seed);
         (0..n).map(|_| Vector::<2>::new(10.0 * rng.uniform(), 10.0 * rng.uniform())).collect()
+    }
+
+    /// An asymmetric term with a square root, sharing its kernel between the two ends.
+    #[derive(Clone, Copy)]
+    struct Shared<'a> {
+        weights: &'a [f64],
+    }
+
+    impl PairTerm<2> for Shared<'_> {
+        type Value = VectorScalar<2>;
+        fn term(&self, i: usize, j: usize, d: &Vector<2>, r2: f64) -> VectorScalar<2> {
+            self.both_radial(i, j, d, r2, self.radial(r2)).0
+        }
+        fn radial(&self, r2: f64) -> f64 {
+            (4.0 - r2).max(0.0) * r2.sqrt()
+        }
+        fn both_radial(&self, i: usize, j: usize, d: &Vector<2>, _r2: f64, w: f64) -> (Self::Value, Self::Value) {
+            let end = |i: usize, j: usize, d: Vector<2>| VectorScalar {
+                vector: d * (w * self.weights[j]),
+                scalar: w * (self.weights[i] - self.weights[j]),
+            };
+            (end(i, j, *d), end(j, i, -d))
+        }
+    }
+
+    /// `sum_pair_term` gives `sum_pair_terms`'s bits (each end on its own, through a closure)
+    /// on full and half lists, on 1, 2 and 3 threads, for rows of every length.
+    #[test]
+    fn typed_terms_are_the_bits_of_the_closure_sums() -> crate::Result<()> {
+        let bx = SimulationBox::<2>::periodic(Vector::<2>::new(10.0, 10.0))?;
+        let positions = cloud(600, 9);
+        let mut rng = Rng::new(3);
+        let weights: Vec<f64> = (0..positions.len()).map(|_| 0.5 + rng.uniform()).collect();
+        let shared = Shared { weights: &weights };
+        for kind in [ListKind::Full, ListKind::Half] {
+            let mut list = NeighbourList::<2>::new(2.0, 0.2, kind, None)?;
+            list.ensure(&positions, &bx)?;
+            let mut reference = vec![VectorScalar::<2>::zero(); positions.len()];
+            sum_pair_terms(&list, &positions, |i, j, d, r2| shared.term(i, j, d, r2), &mut reference);
+            for threads in [1, 2, 3] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| crate::CoreError::invalid("threads", e.to_string()))?;
+                let mut typed = vec![VectorScalar::<2>::zero(); positions.len()];
+                pool.install(|| sum_pair_term(&list, &positions, &shared, &mut typed));
+                let bits = |v: &[VectorScalar<2>]| {
+                    v.iter()
+                        .flat_map(|x| [x.vector[0].to_bits(), x.vector[1].to_bits(), x.scalar.to_bits()])
+                        .collect::<Vec<_>>()
+                };
+                assert_eq!(bits(&typed), bits(&reference), "{kind:?}, {threads} threads");
+            }
+        }
+        Ok(())
     }
 
     #[test]

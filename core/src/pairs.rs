@@ -171,6 +171,32 @@ pub(crate) trait RowSum<const D: usize, O: Outputs>: Sync {
 
     /// Adds a finished half-list row into particle `i`'s slot of the slab's scratch.
     fn half_finish(&self, slot_i: usize, row: Self::Row, out: &mut O::Scratch);
+
+    /// Row `i`'s half-list pairs (`js`, with image shifts `ss`), in entry order: each pair's
+    /// [`half_pair`](Self::half_pair) into `row` and the scratch slot `slot(j)`. A sum may
+    /// override it to prepare several pairs at once, calling `half_pair`'s arithmetic in
+    /// the same order.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn half_pairs(
+        &self,
+        i: usize,
+        js: &[u32],
+        ss: &[u8],
+        positions: &[Vector<D>],
+        shifts: &[Vector<D>],
+        slot: impl Fn(usize) -> usize,
+        row: &mut Self::Row,
+        out: &mut O::Scratch,
+    ) {
+        let xi = positions[i];
+        for (&j, &s) in js.iter().zip(ss) {
+            let j = j as usize;
+            let d = (xi - positions[j]) + shifts[s as usize];
+            let r2 = d.norm_squared();
+            self.half_pair(i, j, slot(j), &d, r2, row, out);
+        }
+    }
 }
 
 /// The one full/half pair-loop driver. A full list: each particle's row on its own, in
@@ -210,16 +236,10 @@ pub(crate) fn run_rows<const D: usize, O: Outputs, R: RowSum<D, O>>(
                     let mut scratch = O::scratch(slab.len as usize);
                     for k in slab.start..slab.end {
                         let i = split.order[k as usize] as usize;
-                        let xi = positions[i];
                         let (js, ss) = list.entries(i);
                         let mut row = sum.half_row();
-                        for (&j, &s) in js.iter().zip(ss) {
-                            let j = j as usize;
-                            let d = (xi - positions[j]) + shifts[s as usize];
-                            let r2 = d.norm_squared();
-                            let slot = slab.slot(split.rank[j], n);
-                            sum.half_pair(i, j, slot, &d, r2, &mut row, &mut scratch);
-                        }
+                        let slot = |j: usize| slab.slot(split.rank[j], n);
+                        sum.half_pairs(i, js, ss, positions, shifts, slot, &mut row, &mut scratch);
                         sum.half_finish(slab.slot(k, n), row, &mut scratch);
                     }
                     scratch

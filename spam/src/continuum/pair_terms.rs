@@ -8,7 +8,7 @@ use isomorph_core::eos::{ThermalEos, particle_factor};
 use isomorph_core::kernel::WeightFunction;
 use isomorph_core::model::{ArtificialViscosity, Viscosity, ViscousOperator};
 use isomorph_core::neighbour::{ListKind, NeighbourList};
-use isomorph_core::pair_terms::{Matrix, PairSum, sum_pair_terms};
+use isomorph_core::pair_terms::{Matrix, PairSum, PairTerm, sum_pair_term, sum_pair_terms};
 use isomorph_core::state::ParticleState;
 use isomorph_core::{Result, Vector};
 use std::ops::AddAssign;
@@ -117,6 +117,28 @@ pub(super) struct Work<const D: usize> {
     /// Filled only when the artificial viscosity is on.
     pub(super) sound_speed: Vec<f64>,
     pub(super) terms: Vec<Terms<D>>,
+    /// The main pair loop's per-particle inputs side by side, for the half-list pairs of
+    /// Hoover's symmetric form with an energy equation (see [`Node`]).
+    nodes: Vec<Node<D>>,
+    /// Tests: sum every pair term end by end through a closure, as before the half-list
+    /// pairs were evaluated once for both ends (the reference those must match bit for bit).
+    #[cfg(test)]
+    per_end: bool,
+}
+
+/// One particle's inputs to a half-list pair of the symmetric form, side by side: a
+/// neighbour's values come in one or two cache lines and one bounds check instead of one of
+/// each per array. The same values as the separate arrays, so the same bits.
+#[derive(Clone, Copy, Debug)]
+struct Node<const D: usize> {
+    v: Vector<D>,
+    m: f64,
+    /// `P/rho^2`.
+    p: f64,
+    /// `tau/rho^2` (zero when the two-pass viscosity is off).
+    s: Matrix<D>,
+    /// `Q/rho^2` (zero when the two-pass conduction is off).
+    q: Vector<D>,
 }
 
 /// The pair loop's coefficients of the optional terms (unused ones are ignored).
@@ -217,20 +239,17 @@ impl<const D: usize> Work<D> {
         self.temperature_gradient.resize(n, Vector::<D>::zeros());
         self.flux_over_rho2.resize(n, Vector::<D>::zeros());
         self.transport.resize(n, TransportGradients::zero());
-        let (v, t, vol) = (&state.velocities, &self.temperature, &self.volume);
+        let transport = Transport { kernel, v: &state.velocities, t: &self.temperature, vol: &self.volume };
         let rows = summed_rows(list, rows, n);
-        sum_pair_terms(
-            list,
-            &state.positions,
-            |i, j, d, r2| {
-                let w_over_r = kernel.derivative_over_r_r2(r2);
-                TransportGradients {
-                    velocity: velocity_gradient_term(v, vol, i, j, d, w_over_r),
-                    temperature: temperature_gradient_term(t, vol, i, j, d, w_over_r),
-                }
-            },
-            &mut self.transport[..rows],
-        );
+        #[cfg(test)]
+        if self.per_end {
+            let term = |i, j, d: &Vector<D>, r2| transport.term(i, j, d, r2);
+            sum_pair_terms(list, &state.positions, term, &mut self.transport[..rows]);
+        } else {
+            sum_pair_term(list, &state.positions, &transport, &mut self.transport[..rows]);
+        }
+        #[cfg(not(test))]
+        sum_pair_term(list, &state.positions, &transport, &mut self.transport[..rows]);
         for ((l, g), both) in
             self.velocity_gradient.iter_mut().zip(self.temperature_gradient.iter_mut()).zip(&self.transport[..rows])
         {
@@ -326,8 +345,23 @@ impl<const D: usize> Work<D> {
         let rows = summed_rows(list, rows, state.len());
         let (a2, b2) = coefficients.one_pass;
         let (alpha, beta, hs, eps_hs2) = coefficients.artificial;
+        let packed =
+            list.kind() == ListKind::Half && Pair::<D, K>::symmetric::<VISCOUS, HEAT, ARTIFICIAL, DIFFERENCE>();
+        self.nodes.clear();
+        if packed && !INERT {
+            let n = state.len();
+            let (s, q) = (&self.stress_over_rho2, &self.flux_over_rho2);
+            self.nodes.extend((0..n).map(|k| Node {
+                v: state.velocities[k],
+                m: state.masses[k],
+                p: self.pressure_over_rho2[k],
+                s: if VISCOUS == VISCOUS_TWO_PASS { s[k] } else { Matrix::<D>::zeros() },
+                q: if HEAT == HEAT_TWO_PASS { q[k] } else { Vector::<D>::zeros() },
+            }));
+        }
         let pair = Pair {
             kernel,
+            nodes: &self.nodes,
             m: &state.masses,
             v: &state.velocities,
             rho: &state.density,
@@ -346,14 +380,122 @@ impl<const D: usize> Work<D> {
             eps_hs2,
             kappa2: coefficients.one_pass_conduction,
         };
-        // A named inline(always) function rather than the closure's body: the compiler left
-        // the body as a call per entry (about a third of the loop's time went to the call).
-        sum_pair_terms(
-            list,
-            &state.positions,
-            |i, j, d, r2| pair.term::<VISCOUS, HEAT, ARTIFICIAL, INERT, DIFFERENCE>(i, j, d, r2),
-            &mut self.terms[..rows],
-        );
+        // A type rather than a closure: the compiler left a closure's body as a call per
+        // entry (about a third of the loop's time went to the call).
+        let flagged = Flagged::<'_, '_, D, K, VISCOUS, HEAT, ARTIFICIAL, INERT, DIFFERENCE>(&pair);
+        #[cfg(test)]
+        if self.per_end {
+            let term = |i, j, d: &Vector<D>, r2| flagged.term(i, j, d, r2);
+            sum_pair_terms(list, &state.positions, term, &mut self.terms[..rows]);
+            return;
+        }
+        sum_pair_term(list, &state.positions, &flagged, &mut self.terms[..rows]);
+    }
+}
+
+/// What the fused gradient pass reads.
+struct Transport<'a, const D: usize, K> {
+    kernel: &'a K,
+    v: &'a [Vector<D>],
+    t: &'a [f64],
+    vol: &'a [f64],
+}
+
+impl<const D: usize, K: WeightFunction> Transport<'_, D, K> {
+    #[inline(always)]
+    fn with_kernel(&self, i: usize, j: usize, d: &Vector<D>, w_over_r: f64) -> TransportGradients<D> {
+        TransportGradients {
+            velocity: velocity_gradient_term(self.v, self.vol, i, j, d, w_over_r),
+            temperature: temperature_gradient_term(self.t, self.vol, i, j, d, w_over_r),
+        }
+    }
+}
+
+impl<const D: usize, K: WeightFunction> PairTerm<D> for Transport<'_, D, K> {
+    type Value = TransportGradients<D>;
+
+    #[inline(always)]
+    fn term(&self, i: usize, j: usize, d: &Vector<D>, r2: f64) -> TransportGradients<D> {
+        self.with_kernel(i, j, d, self.kernel.derivative_over_r_r2(r2))
+    }
+
+    /// One `w'/r` for both ends.
+    #[inline(always)]
+    fn both(&self, i: usize, j: usize, d: &Vector<D>, r2: f64) -> (TransportGradients<D>, TransportGradients<D>) {
+        self.both_radial(i, j, d, r2, self.radial(r2))
+    }
+
+    #[inline(always)]
+    fn radial(&self, r2: f64) -> f64 {
+        self.kernel.derivative_over_r_r2(r2)
+    }
+
+    #[inline(always)]
+    fn both_radial(
+        &self,
+        i: usize,
+        j: usize,
+        d: &Vector<D>,
+        _r2: f64,
+        w_over_r: f64,
+    ) -> (TransportGradients<D>, TransportGradients<D>) {
+        (self.with_kernel(i, j, d, w_over_r), self.with_kernel(j, i, &(-d), w_over_r))
+    }
+}
+
+/// The main pair term with its `const` flags, as a [`PairTerm`].
+struct Flagged<
+    'p,
+    'a,
+    const D: usize,
+    K,
+    const VISCOUS: u8,
+    const HEAT: u8,
+    const ARTIFICIAL: bool,
+    const INERT: bool,
+    const DIFFERENCE: bool,
+>(&'p Pair<'a, D, K>);
+
+impl<
+    const D: usize,
+    K: WeightFunction,
+    const VISCOUS: u8,
+    const HEAT: u8,
+    const ARTIFICIAL: bool,
+    const INERT: bool,
+    const DIFFERENCE: bool,
+> PairTerm<D> for Flagged<'_, '_, D, K, VISCOUS, HEAT, ARTIFICIAL, INERT, DIFFERENCE>
+{
+    type Value = Terms<D>;
+
+    #[inline(always)]
+    fn term(&self, i: usize, j: usize, d: &Vector<D>, r2: f64) -> Terms<D> {
+        let w_over_r = self.0.kernel.derivative_over_r_r2(r2);
+        self.0.term::<VISCOUS, HEAT, ARTIFICIAL, INERT, DIFFERENCE>(i, j, d, r2, w_over_r)
+    }
+
+    /// One `w'/r` for both ends; for Hoover's symmetric form with the two-pass terms (or
+    /// none) the pair's common factors too, each end's value still the bits of
+    /// [`term`](PairTerm::term) (see [`Pair::both_symmetric`]).
+    #[inline(always)]
+    fn both(&self, i: usize, j: usize, d: &Vector<D>, r2: f64) -> (Terms<D>, Terms<D>) {
+        self.both_radial(i, j, d, r2, self.radial(r2))
+    }
+
+    #[inline(always)]
+    fn radial(&self, r2: f64) -> f64 {
+        self.0.kernel.derivative_over_r_r2(r2)
+    }
+
+    #[inline(always)]
+    fn both_radial(&self, i: usize, j: usize, d: &Vector<D>, r2: f64, w_over_r: f64) -> (Terms<D>, Terms<D>) {
+        if Pair::<D, K>::symmetric::<VISCOUS, HEAT, ARTIFICIAL, DIFFERENCE>() {
+            return self.0.both_symmetric::<VISCOUS, HEAT, INERT>(i, j, d, w_over_r);
+        }
+        (
+            self.0.term::<VISCOUS, HEAT, ARTIFICIAL, INERT, DIFFERENCE>(i, j, d, r2, w_over_r),
+            self.0.term::<VISCOUS, HEAT, ARTIFICIAL, INERT, DIFFERENCE>(j, i, &(-d), r2, w_over_r),
+        )
     }
 }
 
@@ -361,6 +503,8 @@ impl<const D: usize> Work<D> {
 /// coefficients.
 struct Pair<'a, const D: usize, K> {
     kernel: &'a K,
+    /// Filled for the half-list pairs of [`Pair::both_symmetric`] with an energy equation.
+    nodes: &'a [Node<D>],
     m: &'a [f64],
     v: &'a [Vector<D>],
     rho: &'a [f64],
@@ -381,7 +525,8 @@ struct Pair<'a, const D: usize, K> {
 }
 
 impl<const D: usize, K: WeightFunction> Pair<'_, D, K> {
-    /// The contribution of `j` to `i`'s terms (`d = x_i - x_j`, `r2 = |d|^2`).
+    /// The contribution of `j` to `i`'s terms (`d = x_i - x_j`, `r2 = |d|^2`, `w_over_r` the
+    /// kernel's `w'(r)/r` at `r2`).
     #[inline(always)]
     fn term<const VISCOUS: u8, const HEAT: u8, const ARTIFICIAL: bool, const INERT: bool, const DIFFERENCE: bool>(
         &self,
@@ -389,11 +534,11 @@ impl<const D: usize, K: WeightFunction> Pair<'_, D, K> {
         j: usize,
         d: &Vector<D>,
         r2: f64,
+        w_over_r: f64,
     ) -> Terms<D> {
-        let Self { kernel, m, v, rho, p, s, q, c, pressure, correction, temperature, .. } = *self;
+        let Self { m, v, rho, p, s, q, c, pressure, correction, temperature, .. } = *self;
         let (a2, b2, alpha, beta, hs, eps_hs2, kappa2) =
             (self.a2, self.b2, self.alpha, self.beta, self.hs, self.eps_hs2, self.kappa2);
-        let w_over_r = kernel.derivative_over_r_r2(r2);
         let g = *d * w_over_r;
         let mj = m[j];
         let pp = p[i] + p[j];
@@ -442,6 +587,73 @@ impl<const D: usize, K: WeightFunction> Pair<'_, D, K> {
             energy_rate += kappa2 * mj * w_over_r * (temperature[i] - temperature[j]) / (rho[i] * rho[j]);
         }
         Terms { acceleration, energy_rate, virial: 0.5 * d.dot(&acceleration) }
+    }
+}
+
+impl<const D: usize, K: WeightFunction> Pair<'_, D, K> {
+    /// Whether the terms are those [`both_symmetric`](Self::both_symmetric) evaluates.
+    #[inline(always)]
+    const fn symmetric<const VISCOUS: u8, const HEAT: u8, const ARTIFICIAL: bool, const DIFFERENCE: bool>() -> bool {
+        !DIFFERENCE && !ARTIFICIAL && VISCOUS != VISCOUS_ONE_PASS && HEAT != HEAT_ONE_PASS
+    }
+
+    /// `(term(i, j, d), term(j, i, -d))` of Hoover's symmetric form with the two-pass
+    /// viscous stress and heat flux (each on or off), sharing what the two ends have in
+    /// common. The `j` end is `term`'s arithmetic on `-d`, with only exactly equal values
+    /// shared: `g`, `v_i - v_j` and `d` negate exactly, `p_i + p_j` and `S_i + S_j` commute,
+    /// and a product of two negated values (as `dv.g` from `j`'s end) is the same bits; the
+    /// sums over negated values (`S g`, `q.g`, the virial's dot) are recomputed, since
+    /// `-(a + b)` and `(-a) + (-b)` can differ in the sign of a zero.
+    #[inline(always)]
+    fn both_symmetric<const VISCOUS: u8, const HEAT: u8, const INERT: bool>(
+        &self,
+        i: usize,
+        j: usize,
+        d: &Vector<D>,
+        w_over_r: f64,
+    ) -> (Terms<D>, Terms<D>) {
+        let dn = -d;
+        let g = *d * w_over_r;
+        let gn = dn * w_over_r;
+        if INERT {
+            let Self { m, p, .. } = *self;
+            let (mi, mj) = (m[i], m[j]);
+            let pp = p[i] + p[j];
+            let acc_i = g * (-(mj * pp));
+            let acc_j = gn * (-(mi * pp));
+            return (
+                Terms { acceleration: acc_i, energy_rate: 0.0, virial: 0.5 * d.dot(&acc_i) },
+                Terms { acceleration: acc_j, energy_rate: 0.0, virial: 0.5 * dn.dot(&acc_j) },
+            );
+        }
+        let (a, b) = (&self.nodes[i], &self.nodes[j]);
+        let (mi, mj) = (a.m, b.m);
+        let pp = a.p + b.p;
+        let mut acc_i = g * (-(mj * pp));
+        let mut acc_j = gn * (-(mi * pp));
+        let dv = a.v - b.v;
+        let dvn = -dv;
+        let dvg = dv.dot(&g);
+        let mut er_i = 0.5 * (mj * pp) * dvg;
+        let mut er_j = 0.5 * (mi * pp) * dvg;
+        if VISCOUS == VISCOUS_TWO_PASS {
+            let stress = a.s + b.s;
+            let sg = stress * g;
+            let sgn = stress * gn;
+            acc_i += sg * mj;
+            acc_j += sgn * mi;
+            er_i -= 0.5 * mj * dv.dot(&sg);
+            er_j -= 0.5 * mi * dvn.dot(&sgn);
+        }
+        if HEAT == HEAT_TWO_PASS {
+            let flux = a.q + b.q;
+            er_i -= mj * flux.dot(&g);
+            er_j -= mi * flux.dot(&gn);
+        }
+        (
+            Terms { acceleration: acc_i, energy_rate: er_i, virial: 0.5 * d.dot(&acc_i) },
+            Terms { acceleration: acc_j, energy_rate: er_j, virial: 0.5 * dn.dot(&acc_j) },
+        )
     }
 }
 
@@ -663,6 +875,86 @@ mod tests {
     fn fused_and_partial_sums_keep_the_bits_in_two_and_three_dimensions() {
         fused_and_partial_sums_keep_the_bits::<2>();
         fused_and_partial_sums_keep_the_bits::<3>();
+    }
+
+    /// On a half list, each pair evaluated once for both ends (the fused gradients and the
+    /// main pair terms, every combination of terms) gives the bits of evaluating it end by
+    /// end, as before.
+    fn pairs_once_keep_the_bits<const D: usize>() {
+        let (mut state, full, mut work, kernel) = cloud::<D>(21 + D as u64);
+        let n = state.len();
+        let side = if D == 2 { 14.0 } else { 7.0 };
+        let bx = SimulationBox::<D>::periodic(Vector::<D>::from_element(side)).expect("box");
+        let mut list = NeighbourList::<D>::new(2.5, 0.2, ListKind::Half, None).expect("list");
+        list.ensure(&state.positions, &bx).expect("build");
+        // Unequal masses, so that a mass taken from the wrong end would show.
+        let mut rng = Rng::new(5);
+        state.masses = (0..n).map(|_| 0.5 + rng.uniform()).collect();
+        density_sum(&full, &state.positions, &state.masses, &kernel, &mut state.density);
+        work.volume = state.masses.iter().zip(&state.density).map(|(m, rho)| m / rho).collect();
+        work.pressure_over_rho2 = state.density.iter().map(|rho| 0.3 / rho).collect();
+        state.specific_energy = vec![1.0; n];
+        work.pressure = state.density.iter().map(|rho| 0.3 * rho).collect();
+        work.gradient_correction = vec![Matrix::<D>::identity(); n];
+        work.sound_speed = (0..n).map(|_| 0.5 + rng.uniform()).collect();
+        let terms_bits = |t: &[Terms<D>]| -> Vec<u64> {
+            t.iter()
+                .flat_map(|t| {
+                    let mut b: Vec<u64> = t.acceleration.iter().map(|v| v.to_bits()).collect();
+                    b.extend([t.energy_rate.to_bits(), t.virial.to_bits()]);
+                    b
+                })
+                .collect()
+        };
+        let two = Some(Viscosity::two_pass(0.1, 0.05));
+        let one = Some(Viscosity { operator: ViscousOperator::OnePass, ..Viscosity::two_pass(0.1, 0.05) });
+        let artificial = Some(ArtificialViscosity { alpha: 1.0, beta: 2.0, epsilon: 0.01 });
+        let cases = [
+            (two, Some(0.2), ViscousOperator::TwoPass, None, PressureForce::Symmetric, false),
+            (two, None, ViscousOperator::TwoPass, None, PressureForce::Symmetric, false),
+            (None, Some(0.2), ViscousOperator::TwoPass, None, PressureForce::Symmetric, false),
+            (None, None, ViscousOperator::TwoPass, None, PressureForce::Symmetric, false),
+            (None, None, ViscousOperator::TwoPass, None, PressureForce::Symmetric, true),
+            (one, Some(0.2), ViscousOperator::OnePass, None, PressureForce::Symmetric, false),
+            (two, Some(0.2), ViscousOperator::TwoPass, artificial, PressureForce::Symmetric, false),
+            (two, Some(0.2), ViscousOperator::TwoPass, None, PressureForce::Difference, false),
+        ];
+        for (k, (viscosity, conductivity, conduction_operator, artificial_viscosity, pressure, inert)) in
+            cases.into_iter().enumerate()
+        {
+            let physics = ContinuumPhysics::<D> {
+                viscosity,
+                conductivity,
+                conduction_operator,
+                artificial_viscosity,
+                pressure,
+                ..Default::default()
+            };
+            let mut out = Vec::new();
+            for per_end in [true, false] {
+                work.per_end = per_end;
+                work.transport_gradients(&kernel, &list, &state, n);
+                let gradients = (bits(&work.velocity_gradient), vector_bits(&work.temperature_gradient));
+                if let Some(v) = viscosity {
+                    work.viscous_stress_from_gradient(&state, v);
+                }
+                if let Some(kappa) = conductivity {
+                    work.heat_flux_from_gradient(&state, kappa);
+                }
+                work.terms = vec![Terms::zero(); n];
+                work.run_pair_terms(&kernel, &list, &state, &physics, inert, n);
+                out.push((gradients, terms_bits(&work.terms)));
+            }
+            assert!(out[0].1.iter().any(|&b| b != 0), "{D}D case {k}: terms nonzero");
+            assert_eq!(out[0].0, out[1].0, "{D}D case {k}: gradients");
+            assert_eq!(out[0].1, out[1].1, "{D}D case {k}: pair terms");
+        }
+    }
+
+    #[test]
+    fn pairs_evaluated_once_keep_the_bits_in_two_and_three_dimensions() {
+        pairs_once_keep_the_bits::<2>();
+        pairs_once_keep_the_bits::<3>();
     }
 
     #[test]
