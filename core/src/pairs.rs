@@ -334,9 +334,10 @@ fn single<const D: usize>(xi: &Vector<D>, xj: &Vector<D>, shift: &Vector<D>) -> 
     (d, r2)
 }
 
-/// `sum_j s(i, j, r^2) (x_i - x_j)` and `sum_j s r^2` over one row of a list.
+/// `sum_j s(i, j, r^2) (x_i - x_j)` and, when `VIRIAL`, `sum_j s r^2` (else 0) over one row
+/// of a list.
 #[inline(always)]
-fn vector_row<const D: usize, S>(
+fn vector_row<const D: usize, const VIRIAL: bool, S>(
     i: usize,
     js: &[u32],
     ss: &[u8],
@@ -364,8 +365,10 @@ where
                     acc[a][l] += f[half + l] * d[a][half + l];
                 }
             }
-            for l in 0..LANES {
-                vir[l] += f[half + l] * r2[half + l];
+            if VIRIAL {
+                for l in 0..LANES {
+                    vir[l] += f[half + l] * r2[half + l];
+                }
             }
         }
     }
@@ -380,8 +383,10 @@ where
                 acc[a][l] += f[l] * d[a][l];
             }
         }
-        for l in 0..LANES {
-            vir[l] += f[l] * r2[l];
+        if VIRIAL {
+            for l in 0..LANES {
+                vir[l] += f[l] * r2[l];
+            }
         }
     }
     let (jt, st) = parts.tail;
@@ -392,7 +397,9 @@ where
         for a in 0..D {
             acc[a][l] += f * d[a];
         }
-        vir[l] += f * r2;
+        if VIRIAL {
+            vir[l] += f * r2;
+        }
     }
     (Vector::<D>::from_fn(|a, _| combine(&acc[a])), combine(&vir))
 }
@@ -458,7 +465,7 @@ where
         positions: &[Vector<D>],
         shifts: &[Vector<D>],
     ) -> (Vector<D>, f64) {
-        let (acc, vir) = vector_row(i, js, ss, positions, shifts, &self.0);
+        let (acc, vir) = vector_row::<D, true, S>(i, js, ss, positions, shifts, &self.0);
         (acc, 0.5 * vir)
     }
 
@@ -489,6 +496,48 @@ where
     fn half_finish(&self, slot_i: usize, row: Self::Row, out: &mut (Vec<Vector<D>>, Vec<f64>)) {
         out.0[slot_i] += row.0;
         out.1[slot_i] += 0.5 * row.1;
+    }
+}
+
+/// [`sum_pair_forces`] as a [`RowSum`]: [`VectorSum`] without the virial, so a step pays
+/// for no more than its forces.
+struct ForceSum<S>(S);
+
+impl<'o, const D: usize, S> RowSum<D, &'o mut [Vector<D>]> for ForceSum<S>
+where
+    S: Fn(usize, usize, f64) -> f64 + Sync,
+{
+    type Row = Vector<D>;
+
+    #[inline(always)]
+    fn full_row(&self, i: usize, js: &[u32], ss: &[u8], positions: &[Vector<D>], shifts: &[Vector<D>]) -> Vector<D> {
+        vector_row::<D, false, S>(i, js, ss, positions, shifts, &self.0).0
+    }
+
+    #[inline(always)]
+    fn half_row(&self) -> Vector<D> {
+        Vector::<D>::zeros()
+    }
+
+    #[inline(always)]
+    fn half_pair(
+        &self,
+        i: usize,
+        j: usize,
+        slot_j: usize,
+        d: &Vector<D>,
+        r2: f64,
+        row: &mut Vector<D>,
+        out: &mut Vec<Vector<D>>,
+    ) {
+        let f = (self.0)(i, j, r2);
+        *row += d * f;
+        out[slot_j] -= d * f;
+    }
+
+    #[inline(always)]
+    fn half_finish(&self, slot_i: usize, row: Vector<D>, out: &mut Vec<Vector<D>>) {
+        out[slot_i] += row;
     }
 }
 
@@ -537,6 +586,32 @@ pub fn sum_pair_vectors<const D: usize, S>(
     S: Fn(usize, usize, f64) -> f64 + Sync,
 {
     run_rows(list, positions, &VectorSum(scalar), (out, virial));
+}
+
+/// `out[i] = sum_j s(i, j, r_ij^2) (x_i - x_j)` over the list: the forces of
+/// [`sum_pair_vectors`], the same bits, without its virial (a step needs only the forces; the
+/// virial is an observable, [`pair_virial`] at the samples). `s` must be symmetric for a half
+/// list.
+pub fn sum_pair_forces<const D: usize, S>(
+    list: &NeighbourList<D>,
+    positions: &[Vector<D>],
+    scalar: S,
+    out: &mut [Vector<D>],
+) where
+    S: Fn(usize, usize, f64) -> f64 + Sync,
+{
+    run_rows(list, positions, &ForceSum(scalar), out);
+}
+
+/// `virial[i] = sum_j s(i, j, r_ij^2) r_ij^2 / 2`: the per-particle virial of
+/// [`sum_pair_vectors`], the same bits (halving is exact, so halving each term or the sum
+/// rounds alike, and the lanes are the same), in a pass of its own. `s` must be symmetric for
+/// a half list.
+pub fn pair_virial<const D: usize, S>(list: &NeighbourList<D>, positions: &[Vector<D>], scalar: S, virial: &mut [f64])
+where
+    S: Fn(usize, usize, f64) -> f64 + Sync,
+{
+    sum_pair_scalars(list, positions, |i, j, r2| 0.5 * (scalar(i, j, r2) * r2), virial);
 }
 
 /// `out[i] = sum_j s(i, j, r_ij^2)` over the list: the contribution to `i` from each
@@ -685,6 +760,47 @@ mod tests {
             assert!(run(&half, threads)? == one, "{threads} threads");
         }
         Ok(())
+    }
+
+    /// The forces without the virial, and the virial in its own pass, are the bits of the
+    /// pass that computes both, on full and half lists.
+    fn split_passes_keep_the_bits<const D: usize>(boundary: Boundary, seed: u64) -> crate::Result<()> {
+        let mut rng = Rng::new(seed);
+        let side = if D == 2 { 24.0 } else { 12.0 };
+        let bx = SimulationBox::<D>::new(Vector::<D>::zeros(), Vector::<D>::repeat(side), [boundary; D])?;
+        let n = if D == 2 { 900 } else { 1500 };
+        let positions: Vec<Vector<D>> = (0..n).map(|_| Vector::<D>::from_fn(|_, _| side * rng.uniform())).collect();
+        let masses: Vec<f64> = (0..n).map(|_| 0.5 + rng.uniform()).collect();
+        // Symmetric (a half list needs it), with a square root, and spanning many binades.
+        let force =
+            |i: usize, j: usize, r2: f64| (masses[i] * masses[j]) * (4.0 - r2).max(0.0).powi(3) / (0.1 + r2.sqrt());
+        for kind in [ListKind::Full, ListKind::Half] {
+            let mut list = NeighbourList::<D>::new(2.0, 0.2, kind, None)?;
+            list.build(&positions, &bx)?;
+            let mut both = vec![Vector::<D>::zeros(); n];
+            let mut both_virial = vec![0.0; n];
+            sum_pair_vectors(&list, &positions, force, &mut both, &mut both_virial);
+            let mut forces = vec![Vector::<D>::zeros(); n];
+            let mut virial = vec![1.0; n];
+            sum_pair_forces(&list, &positions, force, &mut forces);
+            pair_virial(&list, &positions, force, &mut virial);
+            let bits = |v: &[Vector<D>]| {
+                v.iter().flat_map(|x| x.iter().map(|c| c.to_bits()).collect::<Vec<_>>()).collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&forces), bits(&both), "{kind:?} forces");
+            let vbits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(vbits(&virial), vbits(&both_virial), "{kind:?} virial");
+            assert!(virial.iter().any(|&v| v != 0.0), "a virial to compare");
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn forces_and_virial_in_separate_passes_are_the_same_bits() -> crate::Result<()> {
+        split_passes_keep_the_bits::<2>(Boundary::Periodic, 21)?;
+        split_passes_keep_the_bits::<2>(Boundary::Open, 22)?;
+        split_passes_keep_the_bits::<3>(Boundary::Periodic, 23)?;
+        split_passes_keep_the_bits::<3>(Boundary::Open, 24)
     }
 
     #[test]

@@ -3,7 +3,7 @@
 use crate::potential::PairPotential;
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TermClock};
 use isomorph_core::neighbourhood::Neighbourhood;
-use isomorph_core::pairs::{ordered_sum, sum_pair_scalars, sum_pair_vectors};
+use isomorph_core::pairs::{ordered_sum, pair_virial, sum_pair_forces, sum_pair_scalars};
 use isomorph_core::state::ParticleState;
 use isomorph_core::{Result, Vector};
 
@@ -63,6 +63,15 @@ impl<const D: usize, P: PairPotential> MdEngine<D, P> {
     }
 }
 
+/// The pair force over distance of `i` and `j`, as the step's forces and the sampled virial
+/// both sum it.
+fn force_scalar<'a, P: PairPotential>(
+    potential: &'a P,
+    masses: &'a [f64],
+) -> impl Fn(usize, usize, f64) -> f64 + Sync + 'a {
+    move |i, j, r2| potential.force_over_r_r2(masses[i], masses[j], r2)
+}
+
 impl<const D: usize, P: PairPotential> Dynamics<D> for MdEngine<D, P> {
     fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()> {
         let start = std::time::Instant::now();
@@ -70,15 +79,12 @@ impl<const D: usize, P: PairPotential> Dynamics<D> for MdEngine<D, P> {
         let start = self.clock.lap("neighbour list", start);
         let n = state.len();
         self.forces.resize(n, Vector::<D>::zeros());
-        self.virial.resize(n, 0.0);
         let masses = &state.masses;
-        let potential = &self.potential;
-        sum_pair_vectors(
+        sum_pair_forces(
             &self.neighbourhood.list,
             &state.positions,
-            |i, j, r2| potential.force_over_r_r2(masses[i], masses[j], r2),
+            force_scalar(&self.potential, masses),
             &mut self.forces,
-            &mut self.virial,
         );
         for ((a, f), m) in rates.accelerations.iter_mut().zip(&self.forces).zip(masses) {
             *a = *f / *m;
@@ -89,6 +95,13 @@ impl<const D: usize, P: PairPotential> Dynamics<D> for MdEngine<D, P> {
 
     fn observe(&mut self, state: &mut ParticleState<D>) -> Result<Evaluation> {
         self.per_particle_energy(state);
+        self.virial.resize(state.len(), 0.0);
+        pair_virial(
+            &self.neighbourhood.list,
+            &state.positions,
+            force_scalar(&self.potential, &state.masses),
+            &mut self.virial,
+        );
         for ((e, u), m) in state.specific_energy.iter_mut().zip(&self.energy).zip(&state.masses) {
             *e = u / m;
         }

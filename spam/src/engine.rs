@@ -7,7 +7,7 @@ use isomorph_core::eos::{EquationOfState, particle_factor};
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TermClock};
 use isomorph_core::kernel::WeightFunction;
 use isomorph_core::neighbourhood::Neighbourhood;
-use isomorph_core::pairs::{density_sum, ordered_sum, sum_pair_vectors};
+use isomorph_core::pairs::{density_sum, ordered_sum, pair_virial, sum_pair_forces};
 use isomorph_core::state::ParticleState;
 
 /// Smooth-particle applied mechanics for a barotropic fluid, optionally with the shared
@@ -87,6 +87,19 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> SpamEngine<D, E, K> 
     }
 }
 
+/// The pair force over distance m_i m_j (P_i/rho_i^2 + P_j/rho_j^2)(-w'/r), then a = F/m_i:
+/// the seed's m_J du_J/dt = -sum m_J m_K [(P/rho^2)_J + (P/rho^2)_K] grad w. The scalar is
+/// symmetric in i and j, as a half list needs, and it is the same arithmetic as the MD pair
+/// force m_i m_j (-w'/r) when P/rho^2 = 1/2, which is what keeps the Lucy twin bitwise. The
+/// step's forces and the sampled virial both sum it; `factor` holds each particle's P/rho^2.
+fn pressure_force_scalar<'a, K: WeightFunction>(
+    kernel: &'a K,
+    factor: &'a [f64],
+    masses: &'a [f64],
+) -> impl Fn(usize, usize, f64) -> f64 + Sync + 'a {
+    move |i, j, r2| -((masses[i] * masses[j]) * (factor[i] + factor[j])) * kernel.derivative_over_r_r2(r2)
+}
+
 impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for SpamEngine<D, E, K> {
     fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()> {
         let start = std::time::Instant::now();
@@ -108,20 +121,12 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
             )?;
         }
         let start = self.clock.lap("equation of state", start);
-        self.virial.resize(n, 0.0);
         let masses = &state.masses;
-        let kernel = &self.kernel;
-        let factor = &self.pressure_over_rho2;
-        // The pair force m_i m_j (P_i/rho_i^2 + P_j/rho_j^2)(-w'/r), then a = F/m_i: the seed's
-        // m_J du_J/dt = -sum m_J m_K [(P/rho^2)_J + (P/rho^2)_K] grad w. The scalar is symmetric
-        // in i and j, as a half list needs, and it is the same arithmetic as the MD pair force
-        // m_i m_j (-w'/r) when P/rho^2 = 1/2, which is what keeps the Lucy twin bitwise.
-        sum_pair_vectors(
+        sum_pair_forces(
             &self.neighbourhood.list,
             &state.positions,
-            |i, j, r2| -((masses[i] * masses[j]) * (factor[i] + factor[j])) * kernel.derivative_over_r_r2(r2),
+            pressure_force_scalar(&self.kernel, &self.pressure_over_rho2, masses),
             &mut rates.accelerations,
-            &mut self.virial,
         );
         for (a, m) in rates.accelerations.iter_mut().zip(masses) {
             *a /= *m;
@@ -142,6 +147,13 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
             *e = self.eos.specific_energy(rho);
         }
         let internal: Vec<f64> = state.specific_energy.iter().zip(&state.masses).map(|(e, m)| m * e).collect();
+        self.virial.resize(state.len(), 0.0);
+        pair_virial(
+            &self.neighbourhood.list,
+            &state.positions,
+            pressure_force_scalar(&self.kernel, &self.pressure_over_rho2, &state.masses),
+            &mut self.virial,
+        );
         let virial = &self.virial;
         let mut evaluation = Evaluation { potential_energy: ordered_sum(&internal), virial: ordered_sum(virial) };
         if !self.addons.is_empty() {

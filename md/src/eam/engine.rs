@@ -10,7 +10,7 @@ use isomorph_core::eos::particle_factor;
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TermClock};
 use isomorph_core::kernel::Lucy;
 use isomorph_core::neighbourhood::Neighbourhood;
-use isomorph_core::pairs::{ordered_sum, sum_pair_scalars, sum_pair_vectors};
+use isomorph_core::pairs::{ordered_sum, pair_virial, sum_pair_forces, sum_pair_scalars};
 use isomorph_core::setfl::Setfl;
 use isomorph_core::state::ParticleState;
 use isomorph_core::{Result, Vector};
@@ -159,6 +159,19 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> EamEngi
     }
 }
 
+/// The pair force over distance of `i` and `j` (embedding and pair parts), as the step's
+/// forces and the sampled virial both sum it; `fp` holds each particle's `F'(rho)`.
+fn force_scalar<'a, R: DensityFunction, P: PairPotential>(
+    density: &'a R,
+    pair: &'a P,
+    fp: &'a [f64],
+    masses: &'a [f64],
+) -> impl Fn(usize, usize, f64) -> f64 + Sync + 'a {
+    move |i, j, r2| {
+        density.force_over_r_r2(fp[i], fp[j], masses[i], masses[j], r2) + pair.force_over_r_r2(masses[i], masses[j], r2)
+    }
+}
+
 impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamics<D> for EamEngine<D, F, R, P> {
     fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()> {
         let start = std::time::Instant::now();
@@ -173,20 +186,12 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamic
         }
         let start = self.clock.lap("embedding", start);
         self.forces.resize(n, Vector::<D>::zeros());
-        self.virial.resize(n, 0.0);
         let masses = &state.masses;
-        let density = &self.density;
-        let pair = &self.pair;
-        let fp = &self.fp;
-        sum_pair_vectors(
+        sum_pair_forces(
             &self.neighbourhood.list,
             &state.positions,
-            |i, j, r2| {
-                density.force_over_r_r2(fp[i], fp[j], masses[i], masses[j], r2)
-                    + pair.force_over_r_r2(masses[i], masses[j], r2)
-            },
+            force_scalar(&self.density, &self.pair, &self.fp, masses),
             &mut self.forces,
-            &mut self.virial,
         );
         let start = self.clock.lap("pair forces", start);
         if !self.addons.is_empty() {
@@ -204,6 +209,13 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamic
 
     fn observe(&mut self, state: &mut ParticleState<D>) -> Result<Evaluation> {
         let potential_energy = self.energies(state);
+        self.virial.resize(state.len(), 0.0);
+        pair_virial(
+            &self.neighbourhood.list,
+            &state.positions,
+            force_scalar(&self.density, &self.pair, &self.fp, &state.masses),
+            &mut self.virial,
+        );
         let mut virial = ordered_sum(&self.virial);
         if !self.addons.is_empty() {
             virial += self.addons.virial();
