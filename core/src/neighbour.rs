@@ -20,7 +20,8 @@ use rayon::prelude::*;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ListKind {
-    /// Each pair once, under the lower index (`j > i`): half the pair work. The
+    /// Each pair once: under the particle in the lower cell of the grid's linear order, or
+    /// the lower index within a cell (so a build scans half the stencil): half the pair work. The
     /// Newton's-third-law scatter to `j` runs in parallel over slabs of cell layers, each
     /// into its own scratch, added in a fixed order: the same bits on any number of threads.
     Half,
@@ -471,6 +472,7 @@ impl<const D: usize> NeighbourList<D> {
             out.shift_index.clear();
             let mut cand_index: Vec<u32> = Vec::with_capacity(256);
             let mut cand_pos: Vec<Vector<D>> = Vec::with_capacity(256);
+            let mut cand_own: Vec<bool> = Vec::with_capacity(256);
             let mut row_j: Vec<u32> = Vec::new();
             let mut row_s: Vec<u8> = Vec::new();
             for c in b * CELL_CHUNK..((b + 1) * CELL_CHUNK).min(ncells) {
@@ -480,10 +482,17 @@ impl<const D: usize> NeighbourList<D> {
                 }
                 cand_index.clear();
                 cand_pos.clear();
-                grid.for_each_candidate(c, &binned, |j| {
+                cand_own.clear();
+                // A half list scans the half stencil: its own cell and the neighbour cells
+                // after it in the grid's linear order. Each pair of distinct cells is then
+                // scanned once, from the lower one; a pair within a cell once, under the
+                // lower index.
+                let lowest = if kind == ListKind::Half { c } else { 0 };
+                grid.for_each_candidate(c, lowest, &binned, |j, own| {
                     // j < n <= MAX_INDEX (checked above).
                     cand_index.push(j as u32);
                     cand_pos.push(positions[j]);
+                    cand_own.push(own);
                 });
                 row_j.resize(cand_index.len(), 0);
                 row_s.resize(cand_index.len(), 0);
@@ -493,9 +502,9 @@ impl<const D: usize> NeighbourList<D> {
                     // advances only for the ones kept (a distance test that fails a
                     // third of the time at random is a misprediction otherwise).
                     let mut kept = 0usize;
-                    for (&j, xj) in cand_index.iter().zip(&cand_pos) {
+                    for ((&j, xj), &own) in cand_index.iter().zip(&cand_pos).zip(&cand_own) {
                         let ordered = match kind {
-                            ListKind::Half => j as usize > i,
+                            ListKind::Half => !own | (j as usize > i),
                             ListKind::Full => j as usize != i,
                         };
                         let mut d = xi - xj;
@@ -716,9 +725,10 @@ impl<const D: usize> CellGrid<D> {
         Binned { cell_start, members }
     }
 
-    /// Calls `visit(j)` for every particle in the cells adjacent to `cell` (itself
-    /// included), each cell once even when a periodic axis has fewer than three cells.
-    fn for_each_candidate(&self, cell: usize, binned: &Binned, mut visit: impl FnMut(usize)) {
+    /// Calls `visit(j, own)` for every particle `j` in the cells adjacent to `cell` (itself
+    /// included, `own` for its particles) whose linear index is at least `lowest`, each cell
+    /// once even when a periodic axis has fewer than three cells.
+    fn for_each_candidate(&self, cell: usize, lowest: usize, binned: &Binned, mut visit: impl FnMut(usize, bool)) {
         let mut coords = [0usize; D];
         let mut rest = cell;
         for a in 0..D {
@@ -756,8 +766,11 @@ impl<const D: usize> CellGrid<D> {
                 combo /= lens[a];
             }
             let t = self.linear(&target);
+            if t < lowest {
+                continue;
+            }
             for &j in &binned.members[binned.cell_start[t]..binned.cell_start[t + 1]] {
-                visit(j);
+                visit(j, t == cell);
             }
         }
     }

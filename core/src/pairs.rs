@@ -503,7 +503,7 @@ where
 /// for no more than its forces.
 struct ForceSum<S>(S);
 
-impl<'o, const D: usize, S> RowSum<D, &'o mut [Vector<D>]> for ForceSum<S>
+impl<const D: usize, S> RowSum<D, &mut [Vector<D>]> for ForceSum<S>
 where
     S: Fn(usize, usize, f64) -> f64 + Sync,
 {

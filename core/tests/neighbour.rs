@@ -85,8 +85,8 @@ fn check_against_brute_force<const D: usize>(
         if i == j {
             return Err(format!("self entry ({i}, {i})"));
         }
-        if kind == ListKind::Half && j < i {
-            return Err(format!("half list holds ({i}, {j}) with j < i"));
+        if kind == ListKind::Half && got.contains_key(&(j, i)) {
+            return Err(format!("half list holds the pair ({i}, {j}) both ways"));
         }
         let via_shift = positions[i] - positions[j] + shift;
         let minimum_image = bx.displacement(&positions[i], &positions[j]);
@@ -107,9 +107,11 @@ fn check_against_brute_force<const D: usize>(
                 continue;
             }
             let r = bx.displacement(&positions[i], &positions[j]).norm();
-            // Pairs within rounding of the radius may go either way.
+            // Pairs within rounding of the radius may go either way. A half list holds a
+            // pair under either particle (the one in the lower cell).
             let limit = if require_exact { REACH } else { CUTOFF };
-            if r < limit * (1.0 - 1e-12) && !got.contains_key(&(i, j)) {
+            let held = got.contains_key(&(i, j)) || (kind == ListKind::Half && got.contains_key(&(j, i)));
+            if r < limit * (1.0 - 1e-12) && !held {
                 return Err(format!("pair ({i}, {j}) at distance {r} < {limit} is missing"));
             }
         }

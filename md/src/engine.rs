@@ -12,7 +12,6 @@ use isomorph_core::{Result, Vector};
 pub struct MdEngine<const D: usize, P: PairPotential> {
     potential: P,
     neighbourhood: Neighbourhood<D>,
-    forces: Vec<Vector<D>>,
     virial: Vec<f64>,
     energy: Vec<f64>,
     clock: TermClock,
@@ -22,14 +21,7 @@ impl<const D: usize, P: PairPotential> MdEngine<D, P> {
     /// An engine for `potential` in `neighbourhood` (whose cutoff must cover the potential).
     pub fn new(potential: P, neighbourhood: Neighbourhood<D>) -> Result<Self> {
         neighbourhood.require_range(potential.range(), "the potential's range")?;
-        Ok(Self {
-            potential,
-            neighbourhood,
-            forces: Vec::new(),
-            virial: Vec::new(),
-            energy: Vec::new(),
-            clock: TermClock::default(),
-        })
+        Ok(Self { potential, neighbourhood, virial: Vec::new(), energy: Vec::new(), clock: TermClock::default() })
     }
 
     /// The potential.
@@ -78,16 +70,18 @@ impl<const D: usize, P: PairPotential> Dynamics<D> for MdEngine<D, P> {
         self.neighbourhood.prepare(state)?;
         let start = self.clock.lap("neighbour list", start);
         let n = state.len();
-        self.forces.resize(n, Vector::<D>::zeros());
         let masses = &state.masses;
+        // The forces go straight into the accelerations, then a = F/m in place: no force
+        // array of its own (16 B per particle in 2D).
+        rates.accelerations.resize(n, Vector::<D>::zeros());
         sum_pair_forces(
             &self.neighbourhood.list,
             &state.positions,
             force_scalar(&self.potential, masses),
-            &mut self.forces,
+            &mut rates.accelerations,
         );
-        for ((a, f), m) in rates.accelerations.iter_mut().zip(&self.forces).zip(masses) {
-            *a = *f / *m;
+        for (a, m) in rates.accelerations.iter_mut().zip(masses) {
+            *a /= *m;
         }
         self.clock.lap("pair forces", start);
         Ok(())

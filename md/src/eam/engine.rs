@@ -27,7 +27,6 @@ pub struct EamEngine<const D: usize, F: Embedding, R: DensityFunction = KernelDe
     neighbourhood: Neighbourhood<D>,
     /// `F_i'(rho_i)` of the last evaluation.
     fp: Vec<f64>,
-    forces: Vec<Vector<D>>,
     virial: Vec<f64>,
     energy: Vec<f64>,
     clock: TermClock,
@@ -46,7 +45,6 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> EamEngi
             addons: AddOns::none(),
             neighbourhood,
             fp: Vec::new(),
-            forces: Vec::new(),
             virial: Vec::new(),
             energy: Vec::new(),
             clock: TermClock::default(),
@@ -185,24 +183,26 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamic
             *fp = particle_factor(Ok(()), self.embedding.derivative(m, rho), "F'", i, found, at)?;
         }
         let start = self.clock.lap("embedding", start);
-        self.forces.resize(n, Vector::<D>::zeros());
+        // The forces go straight into the accelerations, then a = F/m in place: no force
+        // array of its own.
+        rates.accelerations.resize(n, Vector::<D>::zeros());
         let masses = &state.masses;
         sum_pair_forces(
             &self.neighbourhood.list,
             &state.positions,
             force_scalar(&self.density, &self.pair, &self.fp, masses),
-            &mut self.forces,
+            &mut rates.accelerations,
         );
         let start = self.clock.lap("pair forces", start);
         if !self.addons.is_empty() {
             self.addons.compute(&self.neighbourhood.list, &state.positions, masses);
-            for (f, g) in self.forces.iter_mut().zip(self.addons.forces()) {
+            for (f, g) in rates.accelerations.iter_mut().zip(self.addons.forces()) {
                 *f += *g;
             }
             self.clock.lap("add-ons", start);
         }
-        for ((a, f), m) in rates.accelerations.iter_mut().zip(&self.forces).zip(masses) {
-            *a = *f / *m;
+        for (a, m) in rates.accelerations.iter_mut().zip(masses) {
+            *a /= *m;
         }
         Ok(())
     }
