@@ -11,6 +11,7 @@ use crate::error::{CoreError, Result};
 use crate::neighbourhood::Neighbourhood;
 use crate::state::ParticleState;
 use crate::vector::Vector;
+use rayon::prelude::*;
 pub use reversible::IntegerCells;
 use reversible::IntegerState;
 use serde::{Deserialize, Serialize};
@@ -568,20 +569,33 @@ impl<const D: usize> Integrator<D> {
     }
 }
 
+/// Particles per parallel piece of the element-wise updates: fixed, and each element is
+/// updated on its own, so the bits never depend on the number of threads.
+const UPDATE_CHUNK: usize = 4096;
+
+/// `v += a dt`, in parallel pieces (element-wise: the same bits on any number of threads).
 fn kick<const D: usize>(v: &mut [Vector<D>], a: &[Vector<D>], dt: f64) {
-    for (v, a) in v.iter_mut().zip(a) {
-        *v += *a * dt;
-    }
+    v.par_chunks_mut(UPDATE_CHUNK).zip(a.par_chunks(UPDATE_CHUNK)).for_each(|(v, a)| {
+        for (v, a) in v.iter_mut().zip(a) {
+            *v += *a * dt;
+        }
+    });
 }
 
+/// `e += rate dt`, as [`kick`].
 fn kick_scalar(e: &mut [f64], rate: &[f64], dt: f64) {
-    for (e, r) in e.iter_mut().zip(rate) {
-        *e += *r * dt;
-    }
+    e.par_chunks_mut(UPDATE_CHUNK).zip(rate.par_chunks(UPDATE_CHUNK)).for_each(|(e, r)| {
+        for (e, r) in e.iter_mut().zip(r) {
+            *e += *r * dt;
+        }
+    });
 }
 
+/// `x += v dt`, as [`kick`].
 fn drift<const D: usize>(x: &mut [Vector<D>], v: &[Vector<D>], dt: f64) {
-    for (x, v) in x.iter_mut().zip(v) {
-        *x += *v * dt;
-    }
+    x.par_chunks_mut(UPDATE_CHUNK).zip(v.par_chunks(UPDATE_CHUNK)).for_each(|(x, v)| {
+        for (x, v) in x.iter_mut().zip(v) {
+            *x += *v * dt;
+        }
+    });
 }

@@ -84,13 +84,14 @@ pub struct NeighbourList<const D: usize> {
 }
 
 /// Most slabs a half list's rows are split into: enough to share among threads, few enough
-/// that the slabs' scratch (each slab's own layers and one layer either side) stays small.
+/// that the slabs' scratch (each slab's own layers and one layer more) stays small.
 const MAX_SLABS: usize = 32;
 const _: () = assert!(MAX_SLABS <= 256, "a particle's slab is stored in a byte");
 
 /// A run of whole cell layers (along the last axis) of a half list: its rows are summed
-/// serially into a scratch that covers its own layers and one layer either side, which is
-/// all a row can scatter into (a row's neighbours lie in the adjacent cells).
+/// serially into a scratch that covers its own layers and the layer after them (the first
+/// slab's also the last layer, when the last axis is periodic), which is all a row of the
+/// half stencil can scatter into.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Slab {
     /// Ranks (places in cell order) of the slab's own particles: `start..end`.
@@ -103,14 +104,16 @@ pub(crate) struct Slab {
     /// length.
     pub(crate) base: u32,
     pub(crate) len: u32,
-    /// Whether the slab before (after) it scatters into its first (last) layer.
+    /// Whether the slab before (after) it scatters into its first (last) layer: the slab
+    /// before does for every slab but the first; the first slab into the last slab's last
+    /// layer across a periodic last axis.
     pub(crate) has_prev: bool,
     pub(crate) has_next: bool,
 }
 
 impl Slab {
-    /// The scratch slot of the particle at `rank` (which lies in the slab's layers or the
-    /// layer either side), of `n` ranks in all.
+    /// The scratch slot of the particle at `rank` (which lies in the layers the scratch
+    /// covers), of `n` ranks in all.
     #[inline(always)]
     pub(crate) fn slot(&self, rank: u32, n: u32) -> usize {
         // Branch-free: below `base` only where the scratch wraps past the last rank.
@@ -189,20 +192,11 @@ impl HalfSplit {
         for s in 0..nslabs {
             let a = s * width;
             let b = if s + 1 == nslabs { layers } else { a + width };
-            let lower = if a > 0 {
-                Some(a - 1)
-            } else if periodic_last {
-                Some(layers - 1)
-            } else {
-                None
-            };
-            let upper = if b < layers {
-                Some(b)
-            } else if periodic_last {
-                Some(0)
-            } else {
-                None
-            };
+            // A half list's rows (the half stencil) reach the layer after theirs, and the
+            // first layer's rows also the last layer, across a periodic last axis: that is
+            // all the scratch needs beyond the slab's own layers.
+            let lower = (s == 0 && periodic_last).then_some(layers - 1);
+            let upper = (s + 1 < nslabs).then_some(b);
             let own = layer_start[b] - layer_start[a];
             let len = own + lower.map_or(0, count) + upper.map_or(0, count);
             let base = lower.map_or(layer_start[a], |l| layer_start[l]);
@@ -213,8 +207,8 @@ impl HalfSplit {
                 last_start: layer_start[b - 1] as u32,
                 base: base as u32,
                 len: len as u32,
-                has_prev: s > 0 || periodic_last,
-                has_next: s + 1 < nslabs || periodic_last,
+                has_prev: s > 0,
+                has_next: s + 1 == nslabs && periodic_last,
             });
             for &i in &members[layer_start[a]..layer_start[b]] {
                 // s < MAX_SLABS <= 256.

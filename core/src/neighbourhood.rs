@@ -5,6 +5,7 @@ use crate::error::{CoreError, Result};
 use crate::geometry::SimulationBox;
 use crate::neighbour::{ListKind, NeighbourList};
 use crate::state::ParticleState;
+use rayon::prelude::*;
 
 /// The box and the Verlet list over it.
 #[derive(Clone, Debug)]
@@ -54,12 +55,19 @@ impl<const D: usize> Neighbourhood<D> {
             // integer reduction over the exponent bits that the compiler vectorises (this
             // runs twice a step over every particle).
             const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
-            let mut non_finite = 0u64;
-            for x in &state.positions {
-                for c in x.iter() {
-                    non_finite |= u64::from(c.to_bits() & EXPONENT == EXPONENT);
-                }
-            }
+            let non_finite = state
+                .positions
+                .par_chunks(4096)
+                .map(|piece| {
+                    let mut flag = 0u64;
+                    for x in piece {
+                        for c in x.iter() {
+                            flag |= u64::from(c.to_bits() & EXPONENT == EXPONENT);
+                        }
+                    }
+                    flag
+                })
+                .reduce(|| 0, |a, b| a | b);
             if non_finite == 0 {
                 return Ok(());
             }

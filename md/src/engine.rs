@@ -3,7 +3,7 @@
 use crate::potential::PairPotential;
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TermClock};
 use isomorph_core::neighbourhood::Neighbourhood;
-use isomorph_core::pairs::{ordered_sum, pair_virial, sum_pair_forces, sum_pair_scalars};
+use isomorph_core::pairs::{divide_by_masses, ordered_sum, pair_virial, sum_pair_forces, sum_pair_scalars};
 use isomorph_core::state::ParticleState;
 use isomorph_core::{Result, Vector};
 
@@ -80,9 +80,7 @@ impl<const D: usize, P: PairPotential> Dynamics<D> for MdEngine<D, P> {
             force_scalar(&self.potential, masses),
             &mut rates.accelerations,
         );
-        for (a, m) in rates.accelerations.iter_mut().zip(masses) {
-            *a /= *m;
-        }
+        divide_by_masses(&mut rates.accelerations, masses);
         self.clock.lap("pair forces", start);
         Ok(())
     }

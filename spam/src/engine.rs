@@ -3,11 +3,11 @@
 
 use isomorph_core::Result;
 use isomorph_core::addons::AddOns;
-use isomorph_core::eos::{EquationOfState, particle_factor};
+use isomorph_core::eos::{EquationOfState, particle_factor, per_particle};
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TermClock};
 use isomorph_core::kernel::WeightFunction;
 use isomorph_core::neighbourhood::Neighbourhood;
-use isomorph_core::pairs::{density_sum, ordered_sum, pair_virial, sum_pair_forces};
+use isomorph_core::pairs::{density_sum, divide_by_masses, ordered_sum, pair_virial, sum_pair_forces};
 use isomorph_core::state::ParticleState;
 
 /// Smooth-particle applied mechanics for a barotropic fluid, optionally with the shared
@@ -107,19 +107,12 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
         state.density.resize(n, 0.0);
         self.compute_density(state)?;
         let start = self.clock.lap("density", start);
-        self.pressure_over_rho2.resize(n, 0.0);
         let at = (state.step, state.time);
-        for (i, (a, &rho)) in self.pressure_over_rho2.iter_mut().zip(&state.density).enumerate() {
-            let found = || format!("density {rho} ({})", self.eos.describe());
-            *a = particle_factor(
-                self.eos.check_density(rho),
-                self.eos.pressure_over_rho2(rho),
-                "P/rho^2",
-                i,
-                found,
-                at,
-            )?;
-        }
+        let eos = &self.eos;
+        per_particle(&state.density, &mut self.pressure_over_rho2, |i, rho| {
+            let found = || format!("density {rho} ({})", eos.describe());
+            particle_factor(eos.check_density(rho), eos.pressure_over_rho2(rho), "P/rho^2", i, found, at)
+        })?;
         let start = self.clock.lap("equation of state", start);
         let masses = &state.masses;
         sum_pair_forces(
@@ -128,9 +121,7 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
             pressure_force_scalar(&self.kernel, &self.pressure_over_rho2, masses),
             &mut rates.accelerations,
         );
-        for (a, m) in rates.accelerations.iter_mut().zip(masses) {
-            *a /= *m;
-        }
+        divide_by_masses(&mut rates.accelerations, masses);
         let start = self.clock.lap("pressure forces", start);
         if !self.addons.is_empty() {
             self.addons.compute(&self.neighbourhood.list, &state.positions, masses);

@@ -123,6 +123,30 @@ pub fn particle_factor(
     })
 }
 
+/// `out[i] = factor(i, inputs[i])` for every particle, in parallel pieces of a fixed size;
+/// the error, if any, is the one of the lowest particle, as a serial loop would report it, so
+/// neither the values nor the error depend on the number of threads.
+pub fn per_particle<F>(inputs: &[f64], out: &mut Vec<f64>, factor: F) -> Result<()>
+where
+    F: Fn(usize, f64) -> Result<f64> + Sync,
+{
+    use rayon::prelude::*;
+    const PIECE: usize = 4096;
+    out.resize(inputs.len(), 0.0);
+    let outcomes: Vec<Result<()>> = out
+        .par_chunks_mut(PIECE)
+        .zip(inputs.par_chunks(PIECE))
+        .enumerate()
+        .map(|(c, (out, inputs))| {
+            for (k, (o, &x)) in out.iter_mut().zip(inputs).enumerate() {
+                *o = factor(c * PIECE + k, x)?;
+            }
+            Ok(())
+        })
+        .collect();
+    outcomes.into_iter().collect()
+}
+
 pub(crate) fn out_of_domain(rho: f64, lo: f64, hi: f64, what: &str) -> CoreError {
     let range = if lo > 0.0 || hi.is_finite() { format!("[{lo}, {hi}]") } else { "rho > 0".to_string() };
     CoreError::invalid("rho", format!("a finite density in the domain {range} of {what}, got {rho}"))

@@ -6,11 +6,11 @@ use super::force_law::{
 };
 use crate::potential::PairPotential;
 use isomorph_core::addons::AddOns;
-use isomorph_core::eos::particle_factor;
+use isomorph_core::eos::{particle_factor, per_particle};
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TermClock};
 use isomorph_core::kernel::Lucy;
 use isomorph_core::neighbourhood::Neighbourhood;
-use isomorph_core::pairs::{ordered_sum, pair_virial, sum_pair_forces, sum_pair_scalars};
+use isomorph_core::pairs::{divide_by_masses, ordered_sum, pair_virial, sum_pair_forces, sum_pair_scalars};
 use isomorph_core::setfl::Setfl;
 use isomorph_core::state::ParticleState;
 use isomorph_core::{Result, Vector};
@@ -176,12 +176,12 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamic
         self.compute_density(state)?;
         let start = self.clock.lap("density", start);
         let n = state.len();
-        self.fp.resize(n, 0.0);
         let at = (state.step, state.time);
-        for (i, ((fp, &rho), &m)) in self.fp.iter_mut().zip(&state.density).zip(&state.masses).enumerate() {
-            let found = || format!("density {rho} ({})", self.embedding.describe());
-            *fp = particle_factor(Ok(()), self.embedding.derivative(m, rho), "F'", i, found, at)?;
-        }
+        let (embedding, masses) = (&self.embedding, &state.masses);
+        per_particle(&state.density, &mut self.fp, |i, rho| {
+            let found = || format!("density {rho} ({})", embedding.describe());
+            particle_factor(Ok(()), embedding.derivative(masses[i], rho), "F'", i, found, at)
+        })?;
         let start = self.clock.lap("embedding", start);
         // The forces go straight into the accelerations, then a = F/m in place: no force
         // array of its own.
@@ -201,9 +201,7 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamic
             }
             self.clock.lap("add-ons", start);
         }
-        for (a, m) in rates.accelerations.iter_mut().zip(masses) {
-            *a /= *m;
-        }
+        divide_by_masses(&mut rates.accelerations, masses);
         Ok(())
     }
 
