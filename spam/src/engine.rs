@@ -100,6 +100,19 @@ fn pressure_force_scalar<'a, K: WeightFunction>(
     move |i, j, r2| -((masses[i] * masses[j]) * (factor[i] + factor[j])) * kernel.derivative_over_r_r2(r2)
 }
 
+impl<const D: usize, E: EquationOfState, K: WeightFunction> SpamEngine<D, E, K> {
+    /// Each particle's P/rho^2 from its density: an error naming the first particle whose
+    /// density the equation of state does not cover.
+    fn pressure_factors(&mut self, state: &ParticleState<D>) -> Result<()> {
+        let at = (state.step, state.time);
+        let eos = &self.eos;
+        per_particle(&state.density, &mut self.pressure_over_rho2, |i, rho| {
+            let found = || format!("density {rho} ({})", eos.describe());
+            particle_factor(eos.check_density(rho), eos.pressure_over_rho2(rho), "P/rho^2", i, found, at)
+        })
+    }
+}
+
 impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for SpamEngine<D, E, K> {
     fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()> {
         let start = std::time::Instant::now();
@@ -107,12 +120,7 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
         state.density.resize(n, 0.0);
         self.compute_density(state)?;
         let start = self.clock.lap("density", start);
-        let at = (state.step, state.time);
-        let eos = &self.eos;
-        per_particle(&state.density, &mut self.pressure_over_rho2, |i, rho| {
-            let found = || format!("density {rho} ({})", eos.describe());
-            particle_factor(eos.check_density(rho), eos.pressure_over_rho2(rho), "P/rho^2", i, found, at)
-        })?;
+        self.pressure_factors(state)?;
         let start = self.clock.lap("equation of state", start);
         let masses = &state.masses;
         sum_pair_forces(
@@ -134,6 +142,9 @@ impl<const D: usize, E: EquationOfState, K: WeightFunction> Dynamics<D> for Spam
     }
 
     fn observe(&mut self, state: &mut ParticleState<D>) -> Result<Evaluation> {
+        // The virial's pair force needs P/rho^2 of this state's densities: computed again,
+        // since a resumed run observes before its first step computes any rates.
+        self.pressure_factors(state)?;
         for (e, &rho) in state.specific_energy.iter_mut().zip(&state.density) {
             *e = self.eos.specific_energy(rho);
         }

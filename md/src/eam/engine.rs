@@ -170,18 +170,26 @@ fn force_scalar<'a, R: DensityFunction, P: PairPotential>(
     }
 }
 
+impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> EamEngine<D, F, R, P> {
+    /// Each particle's F'(rho) from its density: an error naming the first particle where it
+    /// is not finite.
+    fn embedding_derivatives(&mut self, state: &ParticleState<D>) -> Result<()> {
+        let at = (state.step, state.time);
+        let (embedding, masses) = (&self.embedding, &state.masses);
+        per_particle(&state.density, &mut self.fp, |i, rho| {
+            let found = || format!("density {rho} ({})", embedding.describe());
+            particle_factor(Ok(()), embedding.derivative(masses[i], rho), "F'", i, found, at)
+        })
+    }
+}
+
 impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamics<D> for EamEngine<D, F, R, P> {
     fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()> {
         let start = std::time::Instant::now();
         self.compute_density(state)?;
         let start = self.clock.lap("density", start);
         let n = state.len();
-        let at = (state.step, state.time);
-        let (embedding, masses) = (&self.embedding, &state.masses);
-        per_particle(&state.density, &mut self.fp, |i, rho| {
-            let found = || format!("density {rho} ({})", embedding.describe());
-            particle_factor(Ok(()), embedding.derivative(masses[i], rho), "F'", i, found, at)
-        })?;
+        self.embedding_derivatives(state)?;
         let start = self.clock.lap("embedding", start);
         // The forces go straight into the accelerations, then a = F/m in place: no force
         // array of its own.
@@ -207,6 +215,9 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamic
 
     fn observe(&mut self, state: &mut ParticleState<D>) -> Result<Evaluation> {
         let potential_energy = self.energies(state);
+        // The virial's pair force needs F' of this state's densities: computed again, since
+        // a resumed run observes before its first step computes any rates.
+        self.embedding_derivatives(state)?;
         self.virial.resize(state.len(), 0.0);
         pair_virial(
             &self.neighbourhood.list,
