@@ -20,7 +20,8 @@ use rayon::prelude::*;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ListKind {
-    /// Each pair once, under the lower index (`j > i`): half the pair work. The
+    /// Each pair once: under the particle in the lower cell of the grid's linear order, or
+    /// the lower index within a cell (so a build scans half the stencil): half the pair work. The
     /// Newton's-third-law scatter to `j` runs in parallel over slabs of cell layers, each
     /// into its own scratch, added in a fixed order: the same bits on any number of threads.
     Half,
@@ -83,13 +84,14 @@ pub struct NeighbourList<const D: usize> {
 }
 
 /// Most slabs a half list's rows are split into: enough to share among threads, few enough
-/// that the slabs' scratch (each slab's own layers and one layer either side) stays small.
+/// that the slabs' scratch (each slab's own layers and one layer more) stays small.
 const MAX_SLABS: usize = 32;
 const _: () = assert!(MAX_SLABS <= 256, "a particle's slab is stored in a byte");
 
 /// A run of whole cell layers (along the last axis) of a half list: its rows are summed
-/// serially into a scratch that covers its own layers and one layer either side, which is
-/// all a row can scatter into (a row's neighbours lie in the adjacent cells).
+/// serially into a scratch that covers its own layers and the layer after them (the first
+/// slab's also the last layer, when the last axis is periodic), which is all a row of the
+/// half stencil can scatter into.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Slab {
     /// Ranks (places in cell order) of the slab's own particles: `start..end`.
@@ -102,14 +104,16 @@ pub(crate) struct Slab {
     /// length.
     pub(crate) base: u32,
     pub(crate) len: u32,
-    /// Whether the slab before (after) it scatters into its first (last) layer.
+    /// Whether the slab before (after) it scatters into its first (last) layer: the slab
+    /// before does for every slab but the first; the first slab into the last slab's last
+    /// layer across a periodic last axis.
     pub(crate) has_prev: bool,
     pub(crate) has_next: bool,
 }
 
 impl Slab {
-    /// The scratch slot of the particle at `rank` (which lies in the slab's layers or the
-    /// layer either side), of `n` ranks in all.
+    /// The scratch slot of the particle at `rank` (which lies in the layers the scratch
+    /// covers), of `n` ranks in all.
     #[inline(always)]
     pub(crate) fn slot(&self, rank: u32, n: u32) -> usize {
         // Branch-free: below `base` only where the scratch wraps past the last rank.
@@ -188,20 +192,11 @@ impl HalfSplit {
         for s in 0..nslabs {
             let a = s * width;
             let b = if s + 1 == nslabs { layers } else { a + width };
-            let lower = if a > 0 {
-                Some(a - 1)
-            } else if periodic_last {
-                Some(layers - 1)
-            } else {
-                None
-            };
-            let upper = if b < layers {
-                Some(b)
-            } else if periodic_last {
-                Some(0)
-            } else {
-                None
-            };
+            // A half list's rows (the half stencil) reach the layer after theirs, and the
+            // first layer's rows also the last layer, across a periodic last axis: that is
+            // all the scratch needs beyond the slab's own layers.
+            let lower = (s == 0 && periodic_last).then_some(layers - 1);
+            let upper = (s + 1 < nslabs).then_some(b);
             let own = layer_start[b] - layer_start[a];
             let len = own + lower.map_or(0, count) + upper.map_or(0, count);
             let base = lower.map_or(layer_start[a], |l| layer_start[l]);
@@ -212,8 +207,8 @@ impl HalfSplit {
                 last_start: layer_start[b - 1] as u32,
                 base: base as u32,
                 len: len as u32,
-                has_prev: s > 0 || periodic_last,
-                has_next: s + 1 < nslabs || periodic_last,
+                has_prev: s > 0,
+                has_next: s + 1 == nslabs && periodic_last,
             });
             for &i in &members[layer_start[a]..layer_start[b]] {
                 // s < MAX_SLABS <= 256.
@@ -471,6 +466,7 @@ impl<const D: usize> NeighbourList<D> {
             out.shift_index.clear();
             let mut cand_index: Vec<u32> = Vec::with_capacity(256);
             let mut cand_pos: Vec<Vector<D>> = Vec::with_capacity(256);
+            let mut cand_own: Vec<bool> = Vec::with_capacity(256);
             let mut row_j: Vec<u32> = Vec::new();
             let mut row_s: Vec<u8> = Vec::new();
             for c in b * CELL_CHUNK..((b + 1) * CELL_CHUNK).min(ncells) {
@@ -480,10 +476,17 @@ impl<const D: usize> NeighbourList<D> {
                 }
                 cand_index.clear();
                 cand_pos.clear();
-                grid.for_each_candidate(c, &binned, |j| {
+                cand_own.clear();
+                // A half list scans the half stencil: its own cell and the neighbour cells
+                // after it in the grid's linear order. Each pair of distinct cells is then
+                // scanned once, from the lower one; a pair within a cell once, under the
+                // lower index.
+                let lowest = if kind == ListKind::Half { c } else { 0 };
+                grid.for_each_candidate(c, lowest, &binned, |j, own| {
                     // j < n <= MAX_INDEX (checked above).
                     cand_index.push(j as u32);
                     cand_pos.push(positions[j]);
+                    cand_own.push(own);
                 });
                 row_j.resize(cand_index.len(), 0);
                 row_s.resize(cand_index.len(), 0);
@@ -493,9 +496,9 @@ impl<const D: usize> NeighbourList<D> {
                     // advances only for the ones kept (a distance test that fails a
                     // third of the time at random is a misprediction otherwise).
                     let mut kept = 0usize;
-                    for (&j, xj) in cand_index.iter().zip(&cand_pos) {
+                    for ((&j, xj), &own) in cand_index.iter().zip(&cand_pos).zip(&cand_own) {
                         let ordered = match kind {
-                            ListKind::Half => j as usize > i,
+                            ListKind::Half => !own | (j as usize > i),
                             ListKind::Full => j as usize != i,
                         };
                         let mut d = xi - xj;
@@ -716,9 +719,10 @@ impl<const D: usize> CellGrid<D> {
         Binned { cell_start, members }
     }
 
-    /// Calls `visit(j)` for every particle in the cells adjacent to `cell` (itself
-    /// included), each cell once even when a periodic axis has fewer than three cells.
-    fn for_each_candidate(&self, cell: usize, binned: &Binned, mut visit: impl FnMut(usize)) {
+    /// Calls `visit(j, own)` for every particle `j` in the cells adjacent to `cell` (itself
+    /// included, `own` for its particles) whose linear index is at least `lowest`, each cell
+    /// once even when a periodic axis has fewer than three cells.
+    fn for_each_candidate(&self, cell: usize, lowest: usize, binned: &Binned, mut visit: impl FnMut(usize, bool)) {
         let mut coords = [0usize; D];
         let mut rest = cell;
         for a in 0..D {
@@ -756,8 +760,11 @@ impl<const D: usize> CellGrid<D> {
                 combo /= lens[a];
             }
             let t = self.linear(&target);
+            if t < lowest {
+                continue;
+            }
             for &j in &binned.members[binned.cell_start[t]..binned.cell_start[t + 1]] {
-                visit(j);
+                visit(j, t == cell);
             }
         }
     }

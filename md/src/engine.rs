@@ -3,7 +3,7 @@
 use crate::potential::PairPotential;
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TermClock};
 use isomorph_core::neighbourhood::Neighbourhood;
-use isomorph_core::pairs::{ordered_sum, sum_pair_scalars, sum_pair_vectors};
+use isomorph_core::pairs::{divide_by_masses, ordered_sum, pair_virial, sum_pair_forces, sum_pair_scalars};
 use isomorph_core::state::ParticleState;
 use isomorph_core::{Result, Vector};
 
@@ -12,7 +12,6 @@ use isomorph_core::{Result, Vector};
 pub struct MdEngine<const D: usize, P: PairPotential> {
     potential: P,
     neighbourhood: Neighbourhood<D>,
-    forces: Vec<Vector<D>>,
     virial: Vec<f64>,
     energy: Vec<f64>,
     clock: TermClock,
@@ -22,14 +21,7 @@ impl<const D: usize, P: PairPotential> MdEngine<D, P> {
     /// An engine for `potential` in `neighbourhood` (whose cutoff must cover the potential).
     pub fn new(potential: P, neighbourhood: Neighbourhood<D>) -> Result<Self> {
         neighbourhood.require_range(potential.range(), "the potential's range")?;
-        Ok(Self {
-            potential,
-            neighbourhood,
-            forces: Vec::new(),
-            virial: Vec::new(),
-            energy: Vec::new(),
-            clock: TermClock::default(),
-        })
+        Ok(Self { potential, neighbourhood, virial: Vec::new(), energy: Vec::new(), clock: TermClock::default() })
     }
 
     /// The potential.
@@ -63,32 +55,45 @@ impl<const D: usize, P: PairPotential> MdEngine<D, P> {
     }
 }
 
+/// The pair force over distance of `i` and `j`, as the step's forces and the sampled virial
+/// both sum it.
+fn force_scalar<'a, P: PairPotential>(
+    potential: &'a P,
+    masses: &'a [f64],
+) -> impl Fn(usize, usize, f64) -> f64 + Sync + 'a {
+    move |i, j, r2| potential.force_over_r_r2(masses[i], masses[j], r2)
+}
+
 impl<const D: usize, P: PairPotential> Dynamics<D> for MdEngine<D, P> {
     fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()> {
         let start = std::time::Instant::now();
         self.neighbourhood.prepare(state)?;
         let start = self.clock.lap("neighbour list", start);
         let n = state.len();
-        self.forces.resize(n, Vector::<D>::zeros());
-        self.virial.resize(n, 0.0);
         let masses = &state.masses;
-        let potential = &self.potential;
-        sum_pair_vectors(
+        // The forces go straight into the accelerations, then a = F/m in place: no force
+        // array of its own (16 B per particle in 2D).
+        rates.accelerations.resize(n, Vector::<D>::zeros());
+        sum_pair_forces(
             &self.neighbourhood.list,
             &state.positions,
-            |i, j, r2| potential.force_over_r_r2(masses[i], masses[j], r2),
-            &mut self.forces,
-            &mut self.virial,
+            force_scalar(&self.potential, masses),
+            &mut rates.accelerations,
         );
-        for ((a, f), m) in rates.accelerations.iter_mut().zip(&self.forces).zip(masses) {
-            *a = *f / *m;
-        }
+        divide_by_masses(&mut rates.accelerations, masses);
         self.clock.lap("pair forces", start);
         Ok(())
     }
 
     fn observe(&mut self, state: &mut ParticleState<D>) -> Result<Evaluation> {
         self.per_particle_energy(state);
+        self.virial.resize(state.len(), 0.0);
+        pair_virial(
+            &self.neighbourhood.list,
+            &state.positions,
+            force_scalar(&self.potential, &state.masses),
+            &mut self.virial,
+        );
         for ((e, u), m) in state.specific_energy.iter_mut().zip(&self.energy).zip(&state.masses) {
             *e = u / m;
         }

@@ -6,11 +6,11 @@ use super::force_law::{
 };
 use crate::potential::PairPotential;
 use isomorph_core::addons::AddOns;
-use isomorph_core::eos::particle_factor;
+use isomorph_core::eos::{particle_factor, per_particle};
 use isomorph_core::integrator::{Dynamics, Evaluation, Rates, TermClock};
 use isomorph_core::kernel::Lucy;
 use isomorph_core::neighbourhood::Neighbourhood;
-use isomorph_core::pairs::{ordered_sum, sum_pair_scalars, sum_pair_vectors};
+use isomorph_core::pairs::{divide_by_masses, ordered_sum, pair_virial, sum_pair_forces, sum_pair_scalars};
 use isomorph_core::setfl::Setfl;
 use isomorph_core::state::ParticleState;
 use isomorph_core::{Result, Vector};
@@ -27,7 +27,6 @@ pub struct EamEngine<const D: usize, F: Embedding, R: DensityFunction = KernelDe
     neighbourhood: Neighbourhood<D>,
     /// `F_i'(rho_i)` of the last evaluation.
     fp: Vec<f64>,
-    forces: Vec<Vector<D>>,
     virial: Vec<f64>,
     energy: Vec<f64>,
     clock: TermClock,
@@ -46,7 +45,6 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> EamEngi
             addons: AddOns::none(),
             neighbourhood,
             fp: Vec::new(),
-            forces: Vec::new(),
             virial: Vec::new(),
             energy: Vec::new(),
             clock: TermClock::default(),
@@ -159,51 +157,74 @@ impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> EamEngi
     }
 }
 
+/// The pair force over distance of `i` and `j` (embedding and pair parts), as the step's
+/// forces and the sampled virial both sum it; `fp` holds each particle's `F'(rho)`.
+fn force_scalar<'a, R: DensityFunction, P: PairPotential>(
+    density: &'a R,
+    pair: &'a P,
+    fp: &'a [f64],
+    masses: &'a [f64],
+) -> impl Fn(usize, usize, f64) -> f64 + Sync + 'a {
+    move |i, j, r2| {
+        density.force_over_r_r2(fp[i], fp[j], masses[i], masses[j], r2) + pair.force_over_r_r2(masses[i], masses[j], r2)
+    }
+}
+
+impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> EamEngine<D, F, R, P> {
+    /// Each particle's F'(rho) from its density: an error naming the first particle where it
+    /// is not finite.
+    fn embedding_derivatives(&mut self, state: &ParticleState<D>) -> Result<()> {
+        let at = (state.step, state.time);
+        let (embedding, masses) = (&self.embedding, &state.masses);
+        per_particle(&state.density, &mut self.fp, |i, rho| {
+            let found = || format!("density {rho} ({})", embedding.describe());
+            particle_factor(Ok(()), embedding.derivative(masses[i], rho), "F'", i, found, at)
+        })
+    }
+}
+
 impl<const D: usize, F: Embedding, R: DensityFunction, P: PairPotential> Dynamics<D> for EamEngine<D, F, R, P> {
     fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()> {
         let start = std::time::Instant::now();
         self.compute_density(state)?;
         let start = self.clock.lap("density", start);
         let n = state.len();
-        self.fp.resize(n, 0.0);
-        let at = (state.step, state.time);
-        for (i, ((fp, &rho), &m)) in self.fp.iter_mut().zip(&state.density).zip(&state.masses).enumerate() {
-            let found = || format!("density {rho} ({})", self.embedding.describe());
-            *fp = particle_factor(Ok(()), self.embedding.derivative(m, rho), "F'", i, found, at)?;
-        }
+        self.embedding_derivatives(state)?;
         let start = self.clock.lap("embedding", start);
-        self.forces.resize(n, Vector::<D>::zeros());
-        self.virial.resize(n, 0.0);
+        // The forces go straight into the accelerations, then a = F/m in place: no force
+        // array of its own.
+        rates.accelerations.resize(n, Vector::<D>::zeros());
         let masses = &state.masses;
-        let density = &self.density;
-        let pair = &self.pair;
-        let fp = &self.fp;
-        sum_pair_vectors(
+        sum_pair_forces(
             &self.neighbourhood.list,
             &state.positions,
-            |i, j, r2| {
-                density.force_over_r_r2(fp[i], fp[j], masses[i], masses[j], r2)
-                    + pair.force_over_r_r2(masses[i], masses[j], r2)
-            },
-            &mut self.forces,
-            &mut self.virial,
+            force_scalar(&self.density, &self.pair, &self.fp, masses),
+            &mut rates.accelerations,
         );
         let start = self.clock.lap("pair forces", start);
         if !self.addons.is_empty() {
             self.addons.compute(&self.neighbourhood.list, &state.positions, masses);
-            for (f, g) in self.forces.iter_mut().zip(self.addons.forces()) {
+            for (f, g) in rates.accelerations.iter_mut().zip(self.addons.forces()) {
                 *f += *g;
             }
             self.clock.lap("add-ons", start);
         }
-        for ((a, f), m) in rates.accelerations.iter_mut().zip(&self.forces).zip(masses) {
-            *a = *f / *m;
-        }
+        divide_by_masses(&mut rates.accelerations, masses);
         Ok(())
     }
 
     fn observe(&mut self, state: &mut ParticleState<D>) -> Result<Evaluation> {
         let potential_energy = self.energies(state);
+        // The virial's pair force needs F' of this state's densities: computed again, since
+        // a resumed run observes before its first step computes any rates.
+        self.embedding_derivatives(state)?;
+        self.virial.resize(state.len(), 0.0);
+        pair_virial(
+            &self.neighbourhood.list,
+            &state.positions,
+            force_scalar(&self.density, &self.pair, &self.fp, &state.masses),
+            &mut self.virial,
+        );
         let mut virial = ordered_sum(&self.virial);
         if !self.addons.is_empty() {
             virial += self.addons.virial();
