@@ -4,7 +4,8 @@
 //!
 //! - `list-build-{full,half}`: a neighbour-list build from scratch;
 //! - `density-{full,half}`: the SPAM density sum `rho_i = sum_j m_j w(r_ij)`;
-//! - `forces-{md,spam}-{full,half}`: the pair-force pass alone, with the engines' own pair
+//! - `forces-{md,spam}-{full,half}`: the pair-force pass alone (forces only, as a step runs
+//!   it since 2026-12-24; before, it summed the virial too), with the engines' own pair
 //!   scalars (MD `-(m_i m_j) w'/r`, SPAM `-(m_i m_j)(P_i/rho_i^2 + P_j/rho_j^2) w'/r`);
 //! - `{md,spam}-rates`: an engine's whole `compute_rates` (density, EOS, forces);
 //! - `{md,spam}-step`: one velocity-Verlet step of the engine (kicks, drift, rates, list
@@ -17,7 +18,7 @@ use isomorph::registry::build_engine;
 use isomorph_core::integrator::{Integrator, Rates};
 use isomorph_core::kernel::{Lucy, WeightFunction};
 use isomorph_core::neighbour::{ListKind, NeighbourList};
-use isomorph_core::pairs::{density_sum, sum_pair_vectors};
+use isomorph_core::pairs::{density_sum, sum_pair_forces};
 use isomorph_core::scene::EngineKind;
 use isomorph_core::vector::Vector;
 use std::hint::black_box;
@@ -54,26 +55,23 @@ fn phases(c: &mut Criterion) {
         // P = rho^2/2: P/rho^2 = 1/2 for every particle, as the Lucy SPAM engine has it.
         let factor: Vec<f64> = density.iter().map(|&rho| 0.5 * rho * rho / (rho * rho)).collect();
         let mut forces = vec![Vector::<2>::zeros(); n];
-        let mut virial = vec![0.0; n];
         group.bench_function(format!("forces-md-{name}"), |b| {
             b.iter(|| {
-                sum_pair_vectors(
+                sum_pair_forces(
                     &list,
                     black_box(&state.positions),
                     |i, j, r2| -(masses[i] * masses[j]) * kernel.derivative_over_r_r2(r2),
                     &mut forces,
-                    &mut virial,
                 )
             });
         });
         group.bench_function(format!("forces-spam-{name}"), |b| {
             b.iter(|| {
-                sum_pair_vectors(
+                sum_pair_forces(
                     &list,
                     black_box(&state.positions),
                     |i, j, r2| -((masses[i] * masses[j]) * (factor[i] + factor[j])) * kernel.derivative_over_r_r2(r2),
                     &mut forces,
-                    &mut virial,
                 )
             });
         });
