@@ -569,13 +569,9 @@ impl<const D: usize> Integrator<D> {
     }
 }
 
-/// Particles per parallel piece of the element-wise updates: fixed, and each element is
-/// updated on its own, so the bits never depend on the number of threads.
-const UPDATE_CHUNK: usize = 4096;
-
 /// `v += a dt`, in parallel pieces (element-wise: the same bits on any number of threads).
 fn kick<const D: usize>(v: &mut [Vector<D>], a: &[Vector<D>], dt: f64) {
-    v.par_chunks_mut(UPDATE_CHUNK).zip(a.par_chunks(UPDATE_CHUNK)).for_each(|(v, a)| {
+    v.par_chunks_mut(crate::ELEMENT_PIECE).zip(a.par_chunks(crate::ELEMENT_PIECE)).for_each(|(v, a)| {
         for (v, a) in v.iter_mut().zip(a) {
             *v += *a * dt;
         }
@@ -584,7 +580,7 @@ fn kick<const D: usize>(v: &mut [Vector<D>], a: &[Vector<D>], dt: f64) {
 
 /// `e += rate dt`, as [`kick`].
 fn kick_scalar(e: &mut [f64], rate: &[f64], dt: f64) {
-    e.par_chunks_mut(UPDATE_CHUNK).zip(rate.par_chunks(UPDATE_CHUNK)).for_each(|(e, r)| {
+    e.par_chunks_mut(crate::ELEMENT_PIECE).zip(rate.par_chunks(crate::ELEMENT_PIECE)).for_each(|(e, r)| {
         for (e, r) in e.iter_mut().zip(r) {
             *e += *r * dt;
         }
@@ -593,7 +589,7 @@ fn kick_scalar(e: &mut [f64], rate: &[f64], dt: f64) {
 
 /// `x += v dt`, as [`kick`].
 fn drift<const D: usize>(x: &mut [Vector<D>], v: &[Vector<D>], dt: f64) {
-    x.par_chunks_mut(UPDATE_CHUNK).zip(v.par_chunks(UPDATE_CHUNK)).for_each(|(x, v)| {
+    x.par_chunks_mut(crate::ELEMENT_PIECE).zip(v.par_chunks(crate::ELEMENT_PIECE)).for_each(|(x, v)| {
         for (x, v) in x.iter_mut().zip(v) {
             *x += *v * dt;
         }

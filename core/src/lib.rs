@@ -15,6 +15,11 @@
 //! - [`eos`]: equations of state, barotropic `P(rho)` and thermal `P(rho, e)`, below both engines;
 //! - [`addons`]: Hamiltonian add-ons both twins share (core potential, density-gradient energy).
 
+/// Particles per parallel piece of an element-wise update (kicks, drift, `a = F/m`, per-particle
+/// factors): fixed, and each element is computed on its own, so the bits never depend on the
+/// number of threads.
+pub(crate) const ELEMENT_PIECE: usize = 4096;
+
 pub mod addons;
 pub mod eos;
 pub mod error;

@@ -57,7 +57,7 @@ impl<const D: usize> Neighbourhood<D> {
             const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
             let non_finite = state
                 .positions
-                .par_chunks(4096)
+                .par_chunks(crate::ELEMENT_PIECE)
                 .map(|piece| {
                     let mut flag = 0u64;
                     for x in piece {

@@ -656,7 +656,7 @@ pub fn density_sum<const D: usize, K: crate::kernel::WeightFunction>(
     out.resize(positions.len(), 0.0);
     sum_pair_scalars(list, positions, |_, j, r2| masses[j] * kernel.value_r2(r2), out);
     let w0 = kernel.value(0.0);
-    out.par_chunks_mut(4096).zip(masses.par_chunks(4096)).for_each(|(rho, m)| {
+    out.par_chunks_mut(crate::ELEMENT_PIECE).zip(masses.par_chunks(crate::ELEMENT_PIECE)).for_each(|(rho, m)| {
         for (rho, m) in rho.iter_mut().zip(m) {
             *rho += m * w0;
         }
@@ -666,7 +666,7 @@ pub fn density_sum<const D: usize, K: crate::kernel::WeightFunction>(
 /// `a_i = F_i / m_i` in place, in parallel pieces (element-wise: the same bits on any number
 /// of threads).
 pub fn divide_by_masses<const D: usize>(forces: &mut [Vector<D>], masses: &[f64]) {
-    forces.par_chunks_mut(4096).zip(masses.par_chunks(4096)).for_each(|(f, m)| {
+    forces.par_chunks_mut(crate::ELEMENT_PIECE).zip(masses.par_chunks(crate::ELEMENT_PIECE)).for_each(|(f, m)| {
         for (f, m) in f.iter_mut().zip(m) {
             *f /= *m;
         }

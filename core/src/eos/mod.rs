@@ -131,7 +131,7 @@ where
     F: Fn(usize, f64) -> Result<f64> + Sync,
 {
     use rayon::prelude::*;
-    const PIECE: usize = 4096;
+    const PIECE: usize = crate::ELEMENT_PIECE;
     out.resize(inputs.len(), 0.0);
     let outcomes: Vec<Result<()>> = out
         .par_chunks_mut(PIECE)

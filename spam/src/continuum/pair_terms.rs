@@ -815,6 +815,17 @@ mod tests {
         (state, list, work, kernel)
     }
 
+    /// The bits of every particle's pair terms (acceleration, energy rate, virial).
+    fn terms_bits<const D: usize>(t: &[Terms<D>]) -> Vec<u64> {
+        t.iter()
+            .flat_map(|t| {
+                let mut b: Vec<u64> = t.acceleration.iter().map(|v| v.to_bits()).collect();
+                b.extend([t.energy_rate.to_bits(), t.virial.to_bits()]);
+                b
+            })
+            .collect()
+    }
+
     fn bits<const D: usize>(m: &[Matrix<D>]) -> Vec<u64> {
         m.iter().flat_map(|x| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>()).collect()
     }
@@ -857,15 +868,6 @@ mod tests {
         let whole = work.terms.clone();
         work.terms = vec![Terms::zero(); n];
         work.run_pair_terms(&kernel, &list, &state, &physics, false, rows);
-        let terms_bits = |t: &[Terms<D>]| -> Vec<u64> {
-            t.iter()
-                .flat_map(|t| {
-                    let mut b: Vec<u64> = t.acceleration.iter().map(|v| v.to_bits()).collect();
-                    b.extend([t.energy_rate.to_bits(), t.virial.to_bits()]);
-                    b
-                })
-                .collect()
-        };
         assert_eq!(terms_bits(&work.terms[..rows]), terms_bits(&whole[..rows]), "{D}D pair terms, first rows");
         assert!(work.terms[rows..].iter().all(|t| *t == Terms::zero()), "{D}D rows past the first are not summed");
         assert!(whole[rows..].iter().all(|t| t.acceleration.norm() > 0.0), "{D}D the whole sum reaches them");
@@ -897,15 +899,6 @@ mod tests {
         work.pressure = state.density.iter().map(|rho| 0.3 * rho).collect();
         work.gradient_correction = vec![Matrix::<D>::identity(); n];
         work.sound_speed = (0..n).map(|_| 0.5 + rng.uniform()).collect();
-        let terms_bits = |t: &[Terms<D>]| -> Vec<u64> {
-            t.iter()
-                .flat_map(|t| {
-                    let mut b: Vec<u64> = t.acceleration.iter().map(|v| v.to_bits()).collect();
-                    b.extend([t.energy_rate.to_bits(), t.virial.to_bits()]);
-                    b
-                })
-                .collect()
-        };
         let two = Some(Viscosity::two_pass(0.1, 0.05));
         let one = Some(Viscosity { operator: ViscousOperator::OnePass, ..Viscosity::two_pass(0.1, 0.05) });
         let artificial = Some(ArtificialViscosity { alpha: 1.0, beta: 2.0, epsilon: 0.01 });
