@@ -1,7 +1,7 @@
 //! `isomorph run`: one scene, one engine, trajectory and summary out.
 
 use crate::registry::{Start, build_engine_for};
-use isomorph_core::io::{extxyz_frame, write_file_atomically};
+use isomorph_core::io::{write_extxyz_file, write_file_atomically};
 use isomorph_core::observables::Thermo;
 use isomorph_core::run::{
     CarryBits, Flow, FrameWriter, LoopConfig, LoopProgress, Observer, Output, Simulation, StateBits, StepInfo,
@@ -508,7 +508,7 @@ fn run_scene_d<const D: usize>(
     }
     let mut names = trajectory_names.clone();
     // The final state, as a restartable initial state for another scene.
-    write_file_atomically(staging_dir.join("final.xyz"), &extxyz_frame(&state, &last_box))?;
+    write_extxyz_file(staging_dir.join("final.xyz"), &state, &last_box)?;
     names.push("final.xyz".into());
     let mut files: Vec<String> = names.iter().map(|n| out_dir.join(n).display().to_string()).collect();
     let seconds: f64 = summaries.iter().map(|s| s.seconds).sum();
@@ -548,7 +548,7 @@ fn with_last_good<const D: usize>(error: CoreError, last_good: &LastGood<D>, out
     let CoreError::Unstable { step, time, reason } = error else { return error };
     let Some((state, bx)) = &last_good.state else { return CoreError::Unstable { step, time, reason } };
     let path = out_dir.join("last_good.xyz");
-    let reason = match write_file_atomically(&path, &extxyz_frame(state, bx)) {
+    let reason = match write_extxyz_file(&path, state, bx) {
         Ok(()) => format!("{reason}; the last good state (step {}) is in {}", state.step, path.display()),
         Err(e) => format!("{reason}; the last good state (step {}) could not be written: {e}", state.step),
     };

@@ -6,8 +6,11 @@ pub mod extxyz;
 
 pub use extxyz::{
     ExtxyzFrame, ExtxyzReader, extxyz_frame, extxyz_frame_with_forces, parse_extxyz, parse_extxyz_frames, read_extxyz,
-    read_extxyz_frame_at, read_extxyz_frames, type_label,
+    read_extxyz_frame_at, read_extxyz_frames, type_label, write_extxyz_frame,
 };
+
+/// Particles per piece of a frame's text handed to a file: a frame is never held whole.
+pub const FRAME_PIECE: usize = 4096;
 
 use crate::error::{CoreError, Result};
 use crate::geometry::SimulationBox;
@@ -104,6 +107,17 @@ pub fn write_file_atomically(path: impl AsRef<Path>, text: &str) -> Result<()> {
     f.commit()
 }
 
+/// One extended-XYZ frame as a file of its own, written atomically a piece at a time.
+pub fn write_extxyz_file<const D: usize>(
+    path: impl AsRef<Path>,
+    state: &ParticleState<D>,
+    bx: &SimulationBox<D>,
+) -> Result<()> {
+    let mut f = AtomicFile::create(path)?;
+    write_extxyz_frame(state, bx, None, |text| f.write_str(text))?;
+    f.commit()
+}
+
 /// One LAMMPS text-dump frame (`id type x y z vx vy vz mass`), with `%.17g`-equivalent
 /// precision.
 pub fn lammps_dump_frame<const D: usize>(state: &ParticleState<D>, bx: &SimulationBox<D>) -> String {
@@ -117,6 +131,24 @@ pub fn lammps_dump_frame_with_forces<const D: usize>(
     accelerations: Option<&[Vector<D>]>,
 ) -> String {
     let mut out = String::with_capacity(state.len() * 160 + 300);
+    let written: Result<()> = write_lammps_dump_frame(state, bx, accelerations, |text| {
+        out.push_str(text);
+        Ok(())
+    });
+    // The sink above never fails.
+    let _ = written;
+    out
+}
+
+/// [`lammps_dump_frame_with_forces`]'s text handed to `sink` a piece at a time (the header,
+/// then [`FRAME_PIECE`] particles per piece).
+pub fn write_lammps_dump_frame<const D: usize>(
+    state: &ParticleState<D>,
+    bx: &SimulationBox<D>,
+    accelerations: Option<&[Vector<D>]>,
+    mut sink: impl FnMut(&str) -> Result<()>,
+) -> Result<()> {
+    let mut out = String::with_capacity(state.len().min(FRAME_PIECE) * 160 + 300);
     let _ = writeln!(out, "ITEM: TIMESTEP\n{}", state.step);
     let _ = writeln!(out, "ITEM: NUMBER OF ATOMS\n{}", state.len());
     let letters: Vec<&str> =
@@ -149,8 +181,12 @@ pub fn lammps_dump_frame_with_forces<const D: usize>(
             }
         }
         let _ = writeln!(out);
+        if (i + 1) % FRAME_PIECE == 0 {
+            sink(&out)?;
+            out.clear();
+        }
     }
-    out
+    sink(&out)
 }
 
 #[cfg(test)]

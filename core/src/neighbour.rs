@@ -36,11 +36,37 @@ const CHUNK: usize = 512;
 /// Cells per parallel work unit of a build.
 const CELL_CHUNK: usize = 16;
 
-/// The largest dimension whose `3^D` image-shift codes fit the byte each entry stores.
+/// The largest dimension whose `3^D` image-shift codes leave an entry room for a useful
+/// index (8 bits of codes in 5D, 2^24 particles).
 const MAX_DIMENSION: usize = 5;
 
 /// Particle indices and row offsets are stored as `u32`.
 const MAX_INDEX: usize = u32::MAX as usize;
+
+/// Bits of an entry that hold its image-shift code (one of `3^D`): 2 in 1D, 4 in 2D, 5 in
+/// 3D. The neighbour's index takes the bits above them, so the list has one `u32` per entry
+/// (a byte less than an index and a separate shift byte, and one stream to read, not two).
+pub const fn shift_bits(dimension: usize) -> u32 {
+    let mut codes = 1u32;
+    let mut a = 0;
+    while a < dimension {
+        codes *= 3;
+        a += 1;
+    }
+    u32::BITS - (codes - 1).leading_zeros()
+}
+
+/// The most particles a `D`-dimensional list can index next to its shift codes: 2^28 - 1
+/// in 2D, 2^27 - 1 in 3D.
+pub const fn max_particles(dimension: usize) -> usize {
+    (u32::MAX >> shift_bits(dimension)) as usize
+}
+
+/// An entry's neighbour index and image-shift index (into [`NeighbourList::shift_table`]).
+#[inline(always)]
+pub fn split_entry<const D: usize>(entry: u32) -> (usize, usize) {
+    ((entry >> shift_bits(D)) as usize, (entry & ((1 << shift_bits(D)) - 1)) as usize)
+}
 
 /// Where one particle's row lives: its block and its place in the block.
 #[derive(Clone, Copy, Debug, Default)]
@@ -58,8 +84,8 @@ struct RowRef {
 struct Block {
     /// (particle, entries) of each row, in the order they were written.
     rows: Vec<(u32, u32)>,
-    neighbours: Vec<u32>,
-    shift_index: Vec<u8>,
+    /// The rows' entries, each a neighbour index and its shift code ([`split_entry`]).
+    entries: Vec<u32>,
 }
 
 /// A Verlet neighbour list: each particle's row of neighbour indices and image shifts.
@@ -157,16 +183,17 @@ impl HalfSplit {
 
     /// The split of `n` particles binned on a grid of `layers` layers along the last axis
     /// (`layer_start[l]`: the first rank of layer `l`, `layer_start[layers] = n`).
-    fn build(&mut self, members: &[usize], layer_start: &[usize], periodic_last: bool) {
+    /// The binning's `members` (particles in cell order) become the split's `order`.
+    fn build(&mut self, members: Vec<u32>, layer_start: &[usize], periodic_last: bool) {
         let n = members.len();
         let layers = layer_start.len() - 1;
-        self.order.clear();
-        // members.len() = n <= MAX_INDEX (checked by the caller).
-        self.order.extend(members.iter().map(|&i| i as u32));
+        self.order = members;
+        let members = &self.order;
         self.rank.clear();
         self.rank.resize(n, 0);
         for (k, &i) in members.iter().enumerate() {
-            self.rank[i] = k as u32;
+            // k < n <= max_particles(D) (checked by the caller).
+            self.rank[i as usize] = k as u32;
         }
         self.slabs.clear();
         self.slab.clear();
@@ -210,9 +237,9 @@ impl HalfSplit {
                 has_prev: s > 0,
                 has_next: s + 1 == nslabs && periodic_last,
             });
-            for &i in &members[layer_start[a]..layer_start[b]] {
+            for &i in &self.order[layer_start[a]..layer_start[b]] {
                 // s < MAX_SLABS <= 256.
-                self.slab[i] = s as u8;
+                self.slab[i as usize] = s as u8;
             }
         }
     }
@@ -246,7 +273,7 @@ impl<const D: usize> NeighbourList<D> {
             return Err(CoreError::invalid(
                 "dimension",
                 format!(
-                    "at most {MAX_DIMENSION} for a neighbour list (its 3^D image-shift codes are stored in a byte), got {D}"
+                    "at most {MAX_DIMENSION} for a neighbour list (its 3^D image-shift codes share a u32 with each neighbour index), got {D}"
                 ),
             ));
         }
@@ -334,11 +361,7 @@ impl<const D: usize> NeighbourList<D> {
         let blocks: usize = self
             .blocks
             .iter()
-            .map(|b| {
-                b.rows.capacity() * size_of::<(u32, u32)>()
-                    + b.neighbours.capacity() * size_of::<u32>()
-                    + b.shift_index.capacity()
-            })
+            .map(|b| b.rows.capacity() * size_of::<(u32, u32)>() + b.entries.capacity() * size_of::<u32>())
             .sum();
         blocks
             + self.blocks.capacity() * size_of::<Block>()
@@ -358,13 +381,14 @@ impl<const D: usize> NeighbourList<D> {
         self.built = false;
     }
 
-    /// Entries of particle `i`: neighbour indices and their image-shift indices.
+    /// Entries of particle `i`: each a neighbour index and its image-shift index, read with
+    /// [`split_entry`].
     #[inline(always)]
-    pub fn entries(&self, i: usize) -> (&[u32], &[u8]) {
+    pub fn entries(&self, i: usize) -> &[u32] {
         let row = self.rows[i];
         let block = &self.blocks[row.block as usize];
         let (a, b) = (row.offset as usize, (row.offset + row.len) as usize);
-        (&block.neighbours[a..b], &block.shift_index[a..b])
+        &block.entries[a..b]
     }
 
     /// The image shifts that entries refer to by index.
@@ -375,8 +399,10 @@ impl<const D: usize> NeighbourList<D> {
 
     /// The neighbours of `i` as (index, shift) pairs, for tests and tools.
     pub fn neighbours_of(&self, i: usize) -> impl Iterator<Item = (usize, Vector<D>)> + '_ {
-        let (js, ss) = self.entries(i);
-        js.iter().zip(ss).map(move |(&j, &s)| (j as usize, self.shift_table[s as usize]))
+        self.entries(i).iter().map(move |&e| {
+            let (j, s) = split_entry::<D>(e);
+            (j, self.shift_table[s])
+        })
     }
 
     /// The largest distance any particle has moved since the last build.
@@ -441,10 +467,14 @@ impl<const D: usize> NeighbourList<D> {
     /// its own. Each row's entries are in the same order as ever, so no sum changes.
     pub fn build(&mut self, positions: &[Vector<D>], bx: &SimulationBox<D>) -> Result<()> {
         let n = positions.len();
-        if n > MAX_INDEX {
+        let most = max_particles(D);
+        if n > most {
             return Err(CoreError::invalid(
                 "particles",
-                format!("at most {MAX_INDEX} particles in one neighbour list (indices are stored as u32), got {n}"),
+                format!(
+                    "at most {most} particles in one {D}D neighbour list (an entry is a u32 holding the index and a {}-bit image-shift code), got {n}",
+                    shift_bits(D)
+                ),
             ));
         }
         let reach = self.cutoff + self.skin;
@@ -462,13 +492,11 @@ impl<const D: usize> NeighbourList<D> {
         self.blocks.resize_with(ncells.div_ceil(CELL_CHUNK), Block::default);
         self.blocks.par_iter_mut().enumerate().for_each(|(b, out)| {
             out.rows.clear();
-            out.neighbours.clear();
-            out.shift_index.clear();
+            out.entries.clear();
             let mut cand_index: Vec<u32> = Vec::with_capacity(256);
             let mut cand_pos: Vec<Vector<D>> = Vec::with_capacity(256);
             let mut cand_own: Vec<bool> = Vec::with_capacity(256);
-            let mut row_j: Vec<u32> = Vec::new();
-            let mut row_s: Vec<u8> = Vec::new();
+            let mut row: Vec<u32> = Vec::new();
             for c in b * CELL_CHUNK..((b + 1) * CELL_CHUNK).min(ncells) {
                 let members = &binned.members[binned.cell_start[c]..binned.cell_start[c + 1]];
                 if members.is_empty() {
@@ -483,23 +511,24 @@ impl<const D: usize> NeighbourList<D> {
                 // lower index.
                 let lowest = if kind == ListKind::Half { c } else { 0 };
                 grid.for_each_candidate(c, lowest, &binned, |j, own| {
-                    // j < n <= MAX_INDEX (checked above).
-                    cand_index.push(j as u32);
+                    // j < n <= max_particles(D) (checked above): shifted, it still fits.
+                    cand_index.push((j as u32) << shift_bits(D));
                     cand_pos.push(positions[j]);
                     cand_own.push(own);
                 });
-                row_j.resize(cand_index.len(), 0);
-                row_s.resize(cand_index.len(), 0);
+                row.resize(cand_index.len(), 0);
                 for &i in members {
+                    let i = i as usize;
                     let xi = positions[i];
                     // Branch-free: every candidate is written, and the write position
                     // advances only for the ones kept (a distance test that fails a
                     // third of the time at random is a misprediction otherwise).
                     let mut kept = 0usize;
                     for ((&j, xj), &own) in cand_index.iter().zip(&cand_pos).zip(&cand_own) {
+                        let j_index = (j >> shift_bits(D)) as usize;
                         let ordered = match kind {
-                            ListKind::Half => !own | (j as usize > i),
-                            ListKind::Full => j as usize != i,
+                            ListKind::Half => !own | (j_index > i),
+                            ListKind::Full => j_index != i,
                         };
                         let mut d = xi - xj;
                         let mut code = 0usize;
@@ -520,22 +549,20 @@ impl<const D: usize> NeighbourList<D> {
                             code += s * stride;
                             stride *= 3;
                         }
-                        row_j[kept] = j;
-                        // `new` refuses D > MAX_DIMENSION, so code < 3^D <= 243.
-                        row_s[kept] = code as u8;
+                        // code < 3^D < 2^shift_bits(D).
+                        row[kept] = j | code as u32;
                         kept += usize::from(ordered & (d.norm_squared() < reach2));
                     }
-                    out.neighbours.extend_from_slice(&row_j[..kept]);
-                    out.shift_index.extend_from_slice(&row_s[..kept]);
+                    out.entries.extend_from_slice(&row[..kept]);
                     // i < n <= MAX_INDEX (checked above), and a row holds fewer than n entries.
                     out.rows.push((i as u32, kept as u32));
                 }
             }
             // Growth by doubling can leave a block holding twice what it needs, and a block
-            // keeps its capacity from build to build: give back all but an eighth of slack.
-            out.neighbours.shrink_to(out.neighbours.len() + out.neighbours.len() / 8);
-            out.shift_index.shrink_to(out.shift_index.len() + out.shift_index.len() / 8);
-            out.rows.shrink_to(out.rows.len() + out.rows.len() / 8);
+            // keeps its capacity from build to build: give back all but a 64th of slack (a
+            // block that grows by more than that at the next build grows its storage again).
+            out.entries.shrink_to(out.entries.len() + out.entries.len() / 64);
+            out.rows.shrink_to(out.rows.len() + out.rows.len() / 64);
         });
 
         self.rows.clear();
@@ -549,8 +576,7 @@ impl<const D: usize> NeighbourList<D> {
                 offset = offset.wrapping_add(len);
             }
         }
-        let counts: Vec<u32> = self.rows.iter().map(|r| r.len).collect();
-        match total_entries(&counts) {
+        match total_entries(self.rows.iter().map(|r| r.len)) {
             Ok(total) => self.entries = total,
             Err(e) => {
                 self.built = false;
@@ -558,7 +584,8 @@ impl<const D: usize> NeighbourList<D> {
             }
         }
         if let Some(capacity) = self.capacity
-            && let Some((particle, count)) = counts.iter().map(|&c| c as usize).enumerate().find(|&(_, c)| c > capacity)
+            && let Some((particle, count)) =
+                self.rows.iter().map(|r| r.len as usize).enumerate().find(|&(_, c)| c > capacity)
         {
             self.built = false;
             return Err(CoreError::NeighbourOverflow { particle, count, capacity });
@@ -567,7 +594,7 @@ impl<const D: usize> NeighbourList<D> {
             let stride: usize = grid.counts[..D - 1].iter().product();
             let layers = grid.counts[D - 1];
             let layer_start: Vec<usize> = (0..=layers).map(|l| binned.cell_start[l * stride]).collect();
-            self.half_split.build(&binned.members, &layer_start, grid.periodic[D - 1]);
+            self.half_split.build(binned.members, &layer_start, grid.periodic[D - 1]);
         }
         self.reference.clear();
         self.reference.extend_from_slice(positions);
@@ -578,9 +605,9 @@ impl<const D: usize> NeighbourList<D> {
 }
 
 /// The total of the rows' entries, which must fit the `u32` the rows are indexed by.
-fn total_entries(counts: &[u32]) -> Result<usize> {
+fn total_entries(counts: impl Iterator<Item = u32>) -> Result<usize> {
     let mut running = 0u32;
-    for (i, &c) in counts.iter().enumerate() {
+    for (i, c) in counts.enumerate() {
         running = running.checked_add(c).ok_or_else(|| {
             CoreError::invalid(
                 "neighbour list entries",
@@ -622,7 +649,8 @@ struct CellGrid<const D: usize> {
 #[derive(Debug)]
 struct Binned {
     cell_start: Vec<usize>,
-    members: Vec<usize>,
+    /// The particles in cell order.
+    members: Vec<u32>,
 }
 
 impl<const D: usize> CellGrid<D> {
@@ -702,18 +730,23 @@ impl<const D: usize> CellGrid<D> {
 
     fn bin(&self, positions: &[Vector<D>]) -> Binned {
         let ncells: usize = self.counts.iter().product();
-        let cell_of: Vec<usize> = positions.par_iter().map(|x| self.linear(&self.cell_coords(x))).collect();
+        // Each particle's cell is computed twice (to count, then to fill) rather than kept:
+        // an array of them would be a transient 4 B per particle at every build, on top of
+        // the list.
+        let cell = |x: &Vector<D>| self.linear(&self.cell_coords(x));
         let mut cell_start = vec![0usize; ncells + 1];
-        for &c in &cell_of {
-            cell_start[c + 1] += 1;
+        for x in positions {
+            cell_start[cell(x) + 1] += 1;
         }
         for c in 0..ncells {
             cell_start[c + 1] += cell_start[c];
         }
         let mut fill = cell_start.clone();
-        let mut members = vec![0usize; positions.len()];
-        for (i, &c) in cell_of.iter().enumerate() {
-            members[fill[c]] = i;
+        let mut members = vec![0u32; positions.len()];
+        for (i, x) in positions.iter().enumerate() {
+            let c = cell(x);
+            // i < n <= max_particles(D) (checked by the list's build).
+            members[fill[c]] = i as u32;
             fill[c] += 1;
         }
         Binned { cell_start, members }
@@ -764,7 +797,7 @@ impl<const D: usize> CellGrid<D> {
                 continue;
             }
             for &j in &binned.members[binned.cell_start[t]..binned.cell_start[t + 1]] {
-                visit(j, t == cell);
+                visit(j as usize, t == cell);
             }
         }
     }
@@ -774,17 +807,41 @@ impl<const D: usize> CellGrid<D> {
 mod tests {
     use super::*;
 
+    /// Every index a list may hold, with every image-shift code, comes back out of its
+    /// entry, in 1 to 5 dimensions; and the shift bits are the fewest that hold 3^D codes.
+    #[test]
+    fn an_entry_holds_any_index_with_any_shift_code() {
+        fn check<const D: usize>() {
+            let codes = 3usize.pow(D as u32);
+            let bits = shift_bits(D);
+            assert!(codes - 1 < 1 << bits && codes - 1 >= 1 << (bits - 1), "D = {D}: {bits} bits");
+            assert_eq!(max_particles(D), (u32::MAX >> bits) as usize);
+            for j in [0, 1, 12_345, max_particles(D) / 2, max_particles(D) - 1] {
+                for code in 0..codes {
+                    let entry = ((j as u32) << bits) | code as u32;
+                    assert_eq!(split_entry::<D>(entry), (j, code), "D = {D}");
+                }
+            }
+        }
+        check::<1>();
+        check::<2>();
+        check::<3>();
+        check::<4>();
+        check::<5>();
+        assert_eq!((shift_bits(2), shift_bits(3)), (4, 5));
+    }
+
     #[test]
     fn total_entries_is_the_sum_of_the_rows() -> Result<()> {
-        assert_eq!(total_entries(&[3, 0, 5, 1])?, 9);
-        assert_eq!(total_entries(&[])?, 0);
+        assert_eq!(total_entries([3, 0, 5, 1].into_iter())?, 9);
+        assert_eq!(total_entries([].into_iter())?, 0);
         Ok(())
     }
 
     #[test]
     fn more_entries_than_a_u32_indexes_is_an_error_not_a_wrap() {
-        assert!(total_entries(&[u32::MAX, 0]).is_ok(), "exactly u32::MAX entries fit");
-        let err = total_entries(&[7, u32::MAX - 8, 1, 1]).expect_err("overflows u32");
+        assert!(total_entries([u32::MAX, 0].into_iter()).is_ok(), "exactly u32::MAX entries fit");
+        let err = total_entries([7, u32::MAX - 8, 1, 1].into_iter()).expect_err("overflows u32");
         let text = err.to_string();
         assert!(text.contains("neighbour list entries") && text.contains("0..=3"), "{text}");
     }

@@ -10,7 +10,7 @@
 //! `i`, `j`, the displacement `d = x_i - x_j` (with the list's periodic image shift) and
 //! `r^2 = |d|^2`, and returns the contribution of `j` to `i`.
 
-use crate::neighbour::NeighbourList;
+use crate::neighbour::{NeighbourList, split_entry};
 use crate::pairs::{RowSum, run_rows};
 use crate::vector::Vector;
 use std::ops::AddAssign;
@@ -74,12 +74,12 @@ where
     type Row = T;
 
     #[inline(always)]
-    fn full_row(&self, i: usize, js: &[u32], ss: &[u8], positions: &[Vector<D>], shifts: &[Vector<D>]) -> T {
+    fn full_row(&self, i: usize, es: &[u32], positions: &[Vector<D>], shifts: &[Vector<D>]) -> T {
         let xi = positions[i];
         let mut acc = T::zero();
-        for (&j, &s) in js.iter().zip(ss) {
-            let j = j as usize;
-            let d = (xi - positions[j]) + shifts[s as usize];
+        for &e in es {
+            let (j, s) = split_entry::<D>(e);
+            let d = (xi - positions[j]) + shifts[s];
             let r2 = d.norm_squared();
             acc += (self.0)(i, j, &d, r2);
         }
@@ -159,12 +159,12 @@ impl<const D: usize, P: PairTerm<D>> RowSum<D, &mut [P::Value]> for TypedTermSum
     type Row = P::Value;
 
     #[inline(always)]
-    fn full_row(&self, i: usize, js: &[u32], ss: &[u8], positions: &[Vector<D>], shifts: &[Vector<D>]) -> P::Value {
+    fn full_row(&self, i: usize, es: &[u32], positions: &[Vector<D>], shifts: &[Vector<D>]) -> P::Value {
         let xi = positions[i];
         let mut acc = P::Value::zero();
-        for (&j, &s) in js.iter().zip(ss) {
-            let j = j as usize;
-            let d = (xi - positions[j]) + shifts[s as usize];
+        for &e in es {
+            let (j, s) = split_entry::<D>(e);
+            let d = (xi - positions[j]) + shifts[s];
             let r2 = d.norm_squared();
             acc += self.0.term(i, j, &d, r2);
         }
@@ -205,8 +205,7 @@ impl<const D: usize, P: PairTerm<D>> RowSum<D, &mut [P::Value]> for TypedTermSum
     fn half_pairs(
         &self,
         i: usize,
-        js: &[u32],
-        ss: &[u8],
+        es: &[u32],
         positions: &[Vector<D>],
         shifts: &[Vector<D>],
         slot: impl Fn(usize) -> usize,
@@ -214,43 +213,22 @@ impl<const D: usize, P: PairTerm<D>> RowSum<D, &mut [P::Value]> for TypedTermSum
         out: &mut Vec<P::Value>,
     ) {
         let xi = positions[i];
-        let len = js.len().min(ss.len());
-        let (js, ss) = (&js[..len], &ss[..len]);
-        let blocks = js.chunks_exact(TERM_BLOCK).zip(ss.chunks_exact(TERM_BLOCK));
-        for (jb, sb) in blocks {
+        // Every block the same way, the last, partial one with its unused lanes at r2 = 0.
+        for eb in es.chunks(TERM_BLOCK) {
             let mut d = [Vector::<D>::zeros(); TERM_BLOCK];
             let mut r2 = [0.0f64; TERM_BLOCK];
             let mut radial = [0.0f64; TERM_BLOCK];
-            for l in 0..TERM_BLOCK {
-                d[l] = (xi - positions[jb[l] as usize]) + shifts[sb[l] as usize];
+            let mut js = [0usize; TERM_BLOCK];
+            for (l, &e) in eb.iter().enumerate().take(TERM_BLOCK) {
+                let (j, s) = split_entry::<D>(e);
+                js[l] = j;
+                d[l] = (xi - positions[j]) + shifts[s];
                 r2[l] = d[l].norm_squared();
             }
             for l in 0..TERM_BLOCK {
                 radial[l] = self.0.radial(r2[l]);
             }
-            for l in 0..TERM_BLOCK {
-                let j = jb[l] as usize;
-                let (to_i, to_j) = self.0.both_radial(i, j, &d[l], r2[l], radial[l]);
-                *row += to_i;
-                out[slot(j)] += to_j;
-            }
-        }
-        // The last, partial block the same way (its unused lanes at r2 = 0).
-        let done = len - len % TERM_BLOCK;
-        let (jt, st) = (&js[done..], &ss[done..]);
-        if !jt.is_empty() {
-            let mut d = [Vector::<D>::zeros(); TERM_BLOCK];
-            let mut r2 = [0.0f64; TERM_BLOCK];
-            let mut radial = [0.0f64; TERM_BLOCK];
-            for ((d, r2), (&j, &s)) in d.iter_mut().zip(r2.iter_mut()).zip(jt.iter().zip(st)) {
-                *d = (xi - positions[j as usize]) + shifts[s as usize];
-                *r2 = d.norm_squared();
-            }
-            for l in 0..TERM_BLOCK {
-                radial[l] = self.0.radial(r2[l]);
-            }
-            for (l, &j) in jt.iter().enumerate().take(TERM_BLOCK) {
-                let j = j as usize;
+            for (l, &j) in js.iter().enumerate().take(eb.len()) {
                 let (to_i, to_j) = self.0.both_radial(i, j, &d[l], r2[l], radial[l]);
                 *row += to_i;
                 out[slot(j)] += to_j;

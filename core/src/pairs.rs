@@ -16,7 +16,7 @@
 //! fixed order at the end: independent chains the processor can overlap and the compiler
 //! can put in vector registers, with a summation order that is still fixed.
 
-use crate::neighbour::{ListKind, NeighbourList};
+use crate::neighbour::{ListKind, NeighbourList, split_entry};
 use crate::pair_terms::PairSum;
 use crate::vector::Vector;
 use rayon::prelude::*;
@@ -148,8 +148,9 @@ pub(crate) trait RowSum<const D: usize, O: Outputs>: Sync {
     /// A half-list row's running sum for its own particle.
     type Row;
 
-    /// Particle `i`'s whole sum over its full-list entries (`js`, with image shifts `ss`).
-    fn full_row(&self, i: usize, js: &[u32], ss: &[u8], positions: &[Vector<D>], shifts: &[Vector<D>]) -> O::Value;
+    /// Particle `i`'s whole sum over its full-list entries `es` (neighbours and image shifts,
+    /// [`split_entry`]).
+    fn full_row(&self, i: usize, es: &[u32], positions: &[Vector<D>], shifts: &[Vector<D>]) -> O::Value;
 
     /// An empty half-list row.
     fn half_row(&self) -> Self::Row;
@@ -172,7 +173,7 @@ pub(crate) trait RowSum<const D: usize, O: Outputs>: Sync {
     /// Adds a finished half-list row into particle `i`'s slot of the slab's scratch.
     fn half_finish(&self, slot_i: usize, row: Self::Row, out: &mut O::Scratch);
 
-    /// Row `i`'s half-list pairs (`js`, with image shifts `ss`), in entry order: each pair's
+    /// Row `i`'s half-list pairs (entries `es`), in entry order: each pair's
     /// [`half_pair`](Self::half_pair) into `row` and the scratch slot `slot(j)`. A sum may
     /// override it to prepare several pairs at once, calling `half_pair`'s arithmetic in
     /// the same order.
@@ -181,8 +182,7 @@ pub(crate) trait RowSum<const D: usize, O: Outputs>: Sync {
     fn half_pairs(
         &self,
         i: usize,
-        js: &[u32],
-        ss: &[u8],
+        es: &[u32],
         positions: &[Vector<D>],
         shifts: &[Vector<D>],
         slot: impl Fn(usize) -> usize,
@@ -190,9 +190,9 @@ pub(crate) trait RowSum<const D: usize, O: Outputs>: Sync {
         out: &mut O::Scratch,
     ) {
         let xi = positions[i];
-        for (&j, &s) in js.iter().zip(ss) {
-            let j = j as usize;
-            let d = (xi - positions[j]) + shifts[s as usize];
+        for &e in es {
+            let (j, s) = split_entry::<D>(e);
+            let d = (xi - positions[j]) + shifts[s];
             let r2 = d.norm_squared();
             self.half_pair(i, j, slot(j), &d, r2, row, out);
         }
@@ -220,8 +220,7 @@ pub(crate) fn run_rows<const D: usize, O: Outputs, R: RowSum<D, O>>(
                 let first = chunk * CHUNK;
                 for k in 0..piece.count() {
                     let i = first + k;
-                    let (js, ss) = list.entries(i);
-                    piece.set(k, sum.full_row(i, js, ss, positions, shifts));
+                    piece.set(k, sum.full_row(i, list.entries(i), positions, shifts));
                 }
             });
         }
@@ -236,10 +235,9 @@ pub(crate) fn run_rows<const D: usize, O: Outputs, R: RowSum<D, O>>(
                     let mut scratch = O::scratch(slab.len as usize);
                     for k in slab.start..slab.end {
                         let i = split.order[k as usize] as usize;
-                        let (js, ss) = list.entries(i);
                         let mut row = sum.half_row();
                         let slot = |j: usize| slab.slot(split.rank[j], n);
-                        sum.half_pairs(i, js, ss, positions, shifts, slot, &mut row, &mut scratch);
+                        sum.half_pairs(i, list.entries(i), positions, shifts, slot, &mut row, &mut scratch);
                         sum.half_finish(slab.slot(k, n), row, &mut scratch);
                     }
                     scratch
@@ -286,15 +284,14 @@ const BLOCK: usize = 2 * LANES;
 #[inline(always)]
 fn lane_block<const D: usize, const W: usize>(
     xi: &Vector<D>,
-    jb: &[u32; W],
-    sb: &[u8; W],
+    eb: &[u32; W],
     positions: &[Vector<D>],
     shifts: &[Vector<D>],
 ) -> ([[f64; W]; D], [f64; W]) {
     let mut d = [[0.0f64; W]; D];
     for l in 0..W {
-        let xj = positions[jb[l] as usize];
-        let shift = shifts[sb[l] as usize];
+        let (j, s) = split_entry::<D>(eb[l]);
+        let (xj, shift) = (positions[j], shifts[s]);
         for a in 0..D {
             d[a][l] = (xi[a] - xj[a]) + shift[a];
         }
@@ -311,32 +308,19 @@ fn lane_block<const D: usize, const W: usize>(
 /// A row split into blocks of `BLOCK`, at most one block of [`LANES`] after them, and a
 /// tail of fewer than [`LANES`] entries.
 struct RowParts<'a> {
-    blocks: std::slice::ChunksExact<'a, u32>,
-    shift_blocks: std::slice::ChunksExact<'a, u8>,
-    quad: Option<(&'a [u32; LANES], &'a [u8; LANES])>,
-    tail: (&'a [u32], &'a [u8]),
+    blocks: &'a [[u32; BLOCK]],
+    quad: Option<&'a [u32; LANES]>,
+    tail: &'a [u32],
 }
 
 #[inline(always)]
-fn row_parts<'a>(js: &'a [u32], ss: &'a [u8]) -> RowParts<'a> {
-    let len = js.len().min(ss.len());
-    let (js, ss) = (&js[..len], &ss[..len]);
-    let blocks = js.chunks_exact(BLOCK);
-    let shift_blocks = ss.chunks_exact(BLOCK);
-    let done = len - blocks.remainder().len();
-    let (mut jr, mut sr) = (&js[done..], &ss[done..]);
+fn row_parts(es: &[u32]) -> RowParts<'_> {
+    let (blocks, mut tail) = es.as_chunks::<BLOCK>();
     let mut quad = None;
-    if let (Some((jq, jt)), Some((sq, st))) = (jr.split_first_chunk::<LANES>(), sr.split_first_chunk::<LANES>()) {
-        quad = Some((jq, sq));
-        (jr, sr) = (jt, st);
+    if let Some((q, t)) = tail.split_first_chunk::<LANES>() {
+        (quad, tail) = (Some(q), t);
     }
-    RowParts { blocks, shift_blocks, quad, tail: (jr, sr) }
-}
-
-/// The block of `BLOCK` entries as arrays (chunks_exact gives slices of exactly that length).
-#[inline(always)]
-fn as_block<'a>(jb: &'a [u32], sb: &'a [u8]) -> Option<(&'a [u32; BLOCK], &'a [u8; BLOCK])> {
-    Some((jb.first_chunk::<BLOCK>()?, sb.first_chunk::<BLOCK>()?))
+    RowParts { blocks, quad, tail }
 }
 
 /// The displacement and squared length of one entry (the tail of a row after its blocks),
@@ -359,8 +343,7 @@ fn single<const D: usize>(xi: &Vector<D>, xj: &Vector<D>, shift: &Vector<D>) -> 
 #[inline(always)]
 fn vector_row<const D: usize, const VIRIAL: bool, S>(
     i: usize,
-    js: &[u32],
-    ss: &[u8],
+    es: &[u32],
     positions: &[Vector<D>],
     shifts: &[Vector<D>],
     scalar: &S,
@@ -371,13 +354,12 @@ where
     let xi = positions[i];
     let mut acc = [[0.0f64; LANES]; D];
     let mut vir = [0.0f64; LANES];
-    let parts = row_parts(js, ss);
-    for (jb, sb) in parts.blocks.zip(parts.shift_blocks) {
-        let Some((jb, sb)) = as_block(jb, sb) else { continue };
-        let (d, r2) = lane_block(&xi, jb, sb, positions, shifts);
+    let parts = row_parts(es);
+    for eb in parts.blocks {
+        let (d, r2) = lane_block(&xi, eb, positions, shifts);
         let mut f = [0.0f64; BLOCK];
         for l in 0..BLOCK {
-            f[l] = scalar(i, jb[l] as usize, r2[l]);
+            f[l] = scalar(i, split_entry::<D>(eb[l]).0, r2[l]);
         }
         for half in [0, LANES] {
             for a in 0..D {
@@ -392,11 +374,11 @@ where
             }
         }
     }
-    if let Some((jb, sb)) = parts.quad {
-        let (d, r2) = lane_block(&xi, jb, sb, positions, shifts);
+    if let Some(eb) = parts.quad {
+        let (d, r2) = lane_block(&xi, eb, positions, shifts);
         let mut f = [0.0f64; LANES];
         for l in 0..LANES {
-            f[l] = scalar(i, jb[l] as usize, r2[l]);
+            f[l] = scalar(i, split_entry::<D>(eb[l]).0, r2[l]);
         }
         for a in 0..D {
             for l in 0..LANES {
@@ -409,10 +391,9 @@ where
             }
         }
     }
-    let (jt, st) = parts.tail;
-    for (l, (&j, &s)) in jt.iter().zip(st).enumerate() {
-        let j = j as usize;
-        let (d, r2) = single(&xi, &positions[j], &shifts[s as usize]);
+    for (l, &e) in parts.tail.iter().enumerate() {
+        let (j, s) = split_entry::<D>(e);
+        let (d, r2) = single(&xi, &positions[j], &shifts[s]);
         let f = scalar(i, j, r2);
         for a in 0..D {
             acc[a][l] += f * d[a];
@@ -426,26 +407,18 @@ where
 
 /// `sum_j s(i, j, r^2)` over one row of a list.
 #[inline(always)]
-fn scalar_row<const D: usize, S>(
-    i: usize,
-    js: &[u32],
-    ss: &[u8],
-    positions: &[Vector<D>],
-    shifts: &[Vector<D>],
-    scalar: &S,
-) -> f64
+fn scalar_row<const D: usize, S>(i: usize, es: &[u32], positions: &[Vector<D>], shifts: &[Vector<D>], scalar: &S) -> f64
 where
     S: Fn(usize, usize, f64) -> f64,
 {
     let xi = positions[i];
     let mut acc = [0.0f64; LANES];
-    let parts = row_parts(js, ss);
-    for (jb, sb) in parts.blocks.zip(parts.shift_blocks) {
-        let Some((jb, sb)) = as_block(jb, sb) else { continue };
-        let (_, r2) = lane_block(&xi, jb, sb, positions, shifts);
+    let parts = row_parts(es);
+    for eb in parts.blocks {
+        let (_, r2) = lane_block(&xi, eb, positions, shifts);
         let mut f = [0.0f64; BLOCK];
         for l in 0..BLOCK {
-            f[l] = scalar(i, jb[l] as usize, r2[l]);
+            f[l] = scalar(i, split_entry::<D>(eb[l]).0, r2[l]);
         }
         for half in [0, LANES] {
             for l in 0..LANES {
@@ -453,16 +426,16 @@ where
             }
         }
     }
-    if let Some((jb, sb)) = parts.quad {
-        let (_, r2) = lane_block(&xi, jb, sb, positions, shifts);
+    if let Some(eb) = parts.quad {
+        let (_, r2) = lane_block(&xi, eb, positions, shifts);
         for l in 0..LANES {
-            acc[l] += scalar(i, jb[l] as usize, r2[l]);
+            acc[l] += scalar(i, split_entry::<D>(eb[l]).0, r2[l]);
         }
     }
-    let (jt, st) = parts.tail;
-    for (l, (&j, &s)) in jt.iter().zip(st).enumerate() {
-        let (_, r2) = single(&xi, &positions[j as usize], &shifts[s as usize]);
-        acc[l] += scalar(i, j as usize, r2);
+    for (l, &e) in parts.tail.iter().enumerate() {
+        let (j, s) = split_entry::<D>(e);
+        let (_, r2) = single(&xi, &positions[j], &shifts[s]);
+        acc[l] += scalar(i, j, r2);
     }
     combine(&acc)
 }
@@ -477,15 +450,8 @@ where
     type Row = (Vector<D>, f64);
 
     #[inline(always)]
-    fn full_row(
-        &self,
-        i: usize,
-        js: &[u32],
-        ss: &[u8],
-        positions: &[Vector<D>],
-        shifts: &[Vector<D>],
-    ) -> (Vector<D>, f64) {
-        let (acc, vir) = vector_row::<D, true, S>(i, js, ss, positions, shifts, &self.0);
+    fn full_row(&self, i: usize, es: &[u32], positions: &[Vector<D>], shifts: &[Vector<D>]) -> (Vector<D>, f64) {
+        let (acc, vir) = vector_row::<D, true, S>(i, es, positions, shifts, &self.0);
         (acc, 0.5 * vir)
     }
 
@@ -530,8 +496,8 @@ where
     type Row = Vector<D>;
 
     #[inline(always)]
-    fn full_row(&self, i: usize, js: &[u32], ss: &[u8], positions: &[Vector<D>], shifts: &[Vector<D>]) -> Vector<D> {
-        vector_row::<D, false, S>(i, js, ss, positions, shifts, &self.0).0
+    fn full_row(&self, i: usize, es: &[u32], positions: &[Vector<D>], shifts: &[Vector<D>]) -> Vector<D> {
+        vector_row::<D, false, S>(i, es, positions, shifts, &self.0).0
     }
 
     #[inline(always)]
@@ -571,8 +537,8 @@ where
     type Row = f64;
 
     #[inline(always)]
-    fn full_row(&self, i: usize, js: &[u32], ss: &[u8], positions: &[Vector<D>], shifts: &[Vector<D>]) -> f64 {
-        scalar_row(i, js, ss, positions, shifts, &self.0)
+    fn full_row(&self, i: usize, es: &[u32], positions: &[Vector<D>], shifts: &[Vector<D>]) -> f64 {
+        scalar_row(i, es, positions, shifts, &self.0)
     }
 
     #[inline(always)]
@@ -727,7 +693,7 @@ mod tests {
         let masses: Vec<f64> = (0..n).map(|_| 0.5 + rng.uniform()).collect();
         let mut list = NeighbourList::<D>::new(2.0, 0.25, ListKind::Full, None)?;
         list.build(&positions, &bx)?;
-        let lengths: std::collections::BTreeSet<usize> = (0..n).map(|i| list.entries(i).0.len()).collect();
+        let lengths: std::collections::BTreeSet<usize> = (0..n).map(|i| list.entries(i).len()).collect();
         assert!((0..2 * BLOCK).all(|len| lengths.iter().any(|&l| l % (2 * BLOCK) == len)), "{lengths:?}");
         // Asymmetric and with a square root, like the engines' scalars.
         let s = |i: usize, j: usize, r2: f64| masses[j] * (4.0 - r2).max(0.0) * r2.sqrt() + 1e-3 * masses[i];

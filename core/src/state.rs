@@ -9,7 +9,7 @@ use crate::vector::Vector;
 /// `density` and `specific_energy` are written by an engine each time it evaluates the
 /// state: for SPAM the smooth-particle density and `e_i`; for MD the same density sum (for
 /// comparison) and the particle's share of the potential energy per unit mass.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct ParticleState<const D: usize> {
     /// Positions (unwrapped between neighbour-list builds).
     pub positions: Vec<Vector<D>>,
@@ -25,6 +25,34 @@ pub struct ParticleState<const D: usize> {
     pub time: f64,
     /// Steps taken.
     pub step: u64,
+}
+
+/// `clone_from` field by field, into the arrays already held: a run that keeps a copy of
+/// every step's state (the last good state of a run that may blow up) then neither allocates
+/// nor holds two copies at once (a derived `clone_from` clones the whole state, then drops the
+/// old copy).
+impl<const D: usize> Clone for ParticleState<D> {
+    fn clone(&self) -> Self {
+        Self {
+            positions: self.positions.clone(),
+            velocities: self.velocities.clone(),
+            masses: self.masses.clone(),
+            density: self.density.clone(),
+            specific_energy: self.specific_energy.clone(),
+            time: self.time,
+            step: self.step,
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.positions.clone_from(&source.positions);
+        self.velocities.clone_from(&source.velocities);
+        self.masses.clone_from(&source.masses);
+        self.density.clone_from(&source.density);
+        self.specific_energy.clone_from(&source.specific_energy);
+        self.time = source.time;
+        self.step = source.step;
+    }
 }
 
 impl<const D: usize> ParticleState<D> {

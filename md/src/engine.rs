@@ -12,7 +12,8 @@ use isomorph_core::{Result, Vector};
 pub struct MdEngine<const D: usize, P: PairPotential> {
     potential: P,
     neighbourhood: Neighbourhood<D>,
-    virial: Vec<f64>,
+    /// Each particle's pair energy, then (in `observe`) its virial: one buffer for both, since
+    /// the energies are summed and stored per unit mass before the virial is computed.
     energy: Vec<f64>,
     clock: TermClock,
 }
@@ -21,7 +22,7 @@ impl<const D: usize, P: PairPotential> MdEngine<D, P> {
     /// An engine for `potential` in `neighbourhood` (whose cutoff must cover the potential).
     pub fn new(potential: P, neighbourhood: Neighbourhood<D>) -> Result<Self> {
         neighbourhood.require_range(potential.range(), "the potential's range")?;
-        Ok(Self { potential, neighbourhood, virial: Vec::new(), energy: Vec::new(), clock: TermClock::default() })
+        Ok(Self { potential, neighbourhood, energy: Vec::new(), clock: TermClock::default() })
     }
 
     /// The potential.
@@ -87,17 +88,17 @@ impl<const D: usize, P: PairPotential> Dynamics<D> for MdEngine<D, P> {
 
     fn observe(&mut self, state: &mut ParticleState<D>) -> Result<Evaluation> {
         self.per_particle_energy(state);
-        self.virial.resize(state.len(), 0.0);
+        for ((e, u), m) in state.specific_energy.iter_mut().zip(&self.energy).zip(&state.masses) {
+            *e = u / m;
+        }
+        let potential_energy = ordered_sum(&self.energy);
         pair_virial(
             &self.neighbourhood.list,
             &state.positions,
             force_scalar(&self.potential, &state.masses),
-            &mut self.virial,
+            &mut self.energy,
         );
-        for ((e, u), m) in state.specific_energy.iter_mut().zip(&self.energy).zip(&state.masses) {
-            *e = u / m;
-        }
-        Ok(Evaluation { potential_energy: ordered_sum(&self.energy), virial: ordered_sum(&self.virial) })
+        Ok(Evaluation { potential_energy, virial: ordered_sum(&self.energy) })
     }
 
     fn neighbourhood(&self) -> Option<&Neighbourhood<D>> {

@@ -22,6 +22,7 @@
 //! trusts no count for an allocation, and checks that each frame has exactly as many particle
 //! lines as its count says.
 
+use super::FRAME_PIECE;
 use crate::error::{CoreError, Result};
 use crate::geometry::{Boundary, SimulationBox};
 use crate::state::ParticleState;
@@ -110,13 +111,32 @@ pub fn extxyz_frame_with_forces<const D: usize>(
     bx: &SimulationBox<D>,
     accelerations: Option<&[Vector<D>]>,
 ) -> String {
+    let mut out = String::with_capacity(state.len() * 200 + 300);
+    let written: Result<()> = write_extxyz_frame(state, bx, accelerations, |text| {
+        out.push_str(text);
+        Ok(())
+    });
+    // The sink above never fails.
+    let _ = written;
+    out
+}
+
+/// [`extxyz_frame_with_forces`]'s text handed to `sink` a piece at a time (the header, then
+/// [`FRAME_PIECE`] particles per piece), so that a frame of a large system is written to its
+/// file without ever being held whole (200 B per particle).
+pub fn write_extxyz_frame<const D: usize>(
+    state: &ParticleState<D>,
+    bx: &SimulationBox<D>,
+    accelerations: Option<&[Vector<D>]>,
+    mut sink: impl FnMut(&str) -> Result<()>,
+) -> Result<()> {
     let (lattice, pbc) = cell_header(bx);
     let lo = bx.lower();
     let origin = (0..3).map(|a| format!("{:?}", if a < D { lo[a] } else { 0.0 })).collect::<Vec<_>>().join(" ");
     let boundaries = bx.boundaries().iter().map(|&b| boundary_name(b)).collect::<Vec<_>>().join(" ");
     let ranks = mass_ranks(&state.masses);
     let labels: Vec<String> = (0..=ranks.iter().copied().max().unwrap_or(0)).map(type_label).collect();
-    let mut out = String::with_capacity(state.len() * 200 + 300);
+    let mut out = String::with_capacity(state.len().min(FRAME_PIECE) * 200 + 300);
     let _ = writeln!(out, "{}", state.len());
     let _ = writeln!(
         out,
@@ -148,8 +168,12 @@ pub fn extxyz_frame_with_forces<const D: usize>(
             }
         }
         out.push('\n');
+        if (i + 1) % FRAME_PIECE == 0 {
+            sink(&out)?;
+            out.clear();
+        }
     }
-    out
+    sink(&out)
 }
 
 /// What an extended-XYZ frame holds, as read back.

@@ -3,7 +3,7 @@
 use super::{Flow, Observer, Simulation, StepInfo};
 use crate::error::{CoreError, Result};
 use crate::geometry::SimulationBox;
-use crate::io::{AtomicFile, extxyz_frame_with_forces, lammps_dump_frame_with_forces};
+use crate::io::{AtomicFile, write_extxyz_frame, write_lammps_dump_frame};
 use crate::state::ParticleState;
 use crate::vector::Vector;
 use std::path::Path;
@@ -78,11 +78,13 @@ impl<const D: usize> Output<D> for TrajectoryFile {
         bx: &SimulationBox<D>,
         accelerations: Option<&[Vector<D>]>,
     ) -> Result<()> {
-        let frame = match self.format {
-            TrajectoryFormat::Extxyz => extxyz_frame_with_forces(state, bx, accelerations),
-            TrajectoryFormat::LammpsDump => lammps_dump_frame_with_forces(state, bx, accelerations),
-        };
-        self.file.write_str(&frame)
+        let file = &mut self.file;
+        match self.format {
+            TrajectoryFormat::Extxyz => write_extxyz_frame(state, bx, accelerations, |text| file.write_str(text)),
+            TrajectoryFormat::LammpsDump => {
+                write_lammps_dump_frame(state, bx, accelerations, |text| file.write_str(text))
+            }
+        }
     }
 
     fn finish(self: Box<Self>) -> Result<()> {
