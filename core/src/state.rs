@@ -3,6 +3,7 @@
 use crate::error::{CoreError, Result};
 use crate::geometry::SimulationBox;
 use crate::vector::Vector;
+use rayon::prelude::*;
 
 /// Positions, velocities and masses, plus the per-particle fields the engines fill in.
 ///
@@ -45,13 +46,27 @@ impl<const D: usize> Clone for ParticleState<D> {
     }
 
     fn clone_from(&mut self, source: &Self) {
-        self.positions.clone_from(&source.positions);
-        self.velocities.clone_from(&source.velocities);
-        self.masses.clone_from(&source.masses);
-        self.density.clone_from(&source.density);
-        self.specific_energy.clone_from(&source.specific_energy);
+        copy_into(&mut self.positions, &source.positions);
+        copy_into(&mut self.velocities, &source.velocities);
+        copy_into(&mut self.masses, &source.masses);
+        copy_into(&mut self.density, &source.density);
+        copy_into(&mut self.specific_energy, &source.specific_energy);
         self.time = source.time;
         self.step = source.step;
+    }
+}
+
+/// `target = source`, in the storage `target` holds, copied in parallel pieces when the
+/// lengths already agree (a run's copy of every step's state: a serial copy was 2% of a step,
+/// on one thread).
+fn copy_into<T: Copy + Send + Sync>(target: &mut Vec<T>, source: &[T]) {
+    if target.len() == source.len() {
+        target.par_chunks_mut(crate::ELEMENT_PIECE).zip(source.par_chunks(crate::ELEMENT_PIECE)).for_each(|(t, s)| {
+            t.copy_from_slice(s);
+        });
+    } else {
+        target.clear();
+        target.extend_from_slice(source);
     }
 }
 

@@ -28,6 +28,8 @@ use crate::integrator::{Dynamics, Evaluation, Integrator, IntegratorKind, TimeSt
 use crate::observables::Thermo;
 use crate::scene::EngineKind;
 use crate::state::ParticleState;
+use crate::vector::Vector;
+use rayon::prelude::*;
 
 /// An engine behind the one trait the integrators use, with a description for reports.
 pub struct Engine<const D: usize> {
@@ -377,26 +379,47 @@ fn during_step(error: CoreError, before: u64, time: f64) -> CoreError {
     }
 }
 
-/// The blow-up check of every step: the rates the integrator holds and the velocities are
-/// finite (one pass over their exponent bits, which the compiler vectorises; an overflow or
-/// a NaN anywhere shows there).
-fn check_rates<const D: usize>(sim: &Simulation<D>) -> Result<()> {
-    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
-    let bad = |values: &mut dyn Iterator<Item = f64>| {
+/// Exponent bits all set: an infinity or a NaN.
+const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+
+/// Whether some component of `values` is not finite: one pass over their exponent bits, in
+/// parallel pieces (a serial pass was 4% of a step, all of it on one thread), each a loop
+/// the compiler vectorises.
+fn any_not_finite<const D: usize>(values: &[Vector<D>]) -> bool {
+    values.par_chunks(crate::ELEMENT_PIECE).any(|piece| {
         let mut flag = 0u64;
-        for x in values {
+        for v in piece {
+            for a in 0..D {
+                flag |= u64::from(v[a].to_bits() & EXPONENT == EXPONENT);
+            }
+        }
+        flag != 0
+    })
+}
+
+/// [`any_not_finite`] for scalars.
+fn any_scalar_not_finite(values: &[f64]) -> bool {
+    values.par_chunks(crate::ELEMENT_PIECE).any(|piece| {
+        let mut flag = 0u64;
+        for x in piece {
             flag |= u64::from(x.to_bits() & EXPONENT == EXPONENT);
         }
         flag != 0
-    };
+    })
+}
+
+/// The blow-up check of every step: the rates the integrator holds and the velocities are
+/// finite (an overflow or a NaN anywhere shows in the exponent bits). Only a run that blew up
+/// searches for the first particle to name.
+fn check_rates<const D: usize>(sim: &Simulation<D>) -> Result<()> {
     let state = &sim.state;
     let mut what = None;
-    if bad(&mut state.velocities.iter().flat_map(|v| v.iter().copied())) {
+    if any_not_finite(&state.velocities) {
         what = Some(("velocity", state.velocities.iter().position(|v| v.iter().any(|c| !c.is_finite()))));
     } else if let Some(rates) = sim.integrator.current_rates() {
-        if bad(&mut rates.accelerations.iter().flat_map(|a| a.iter().copied())) {
+        if any_not_finite(&rates.accelerations) {
             what = Some(("acceleration", rates.accelerations.iter().position(|a| a.iter().any(|c| !c.is_finite()))));
-        } else if bad(&mut rates.energy_rates.iter().copied()) {
+        } else if any_scalar_not_finite(&rates.energy_rates) {
             what = Some(("energy rate", rates.energy_rates.iter().position(|r| !r.is_finite())));
         }
     }
