@@ -420,10 +420,23 @@ impl<const D: usize> NeighbourList<D> {
     /// cannot wrap, from rebuilding in the middle of a step and then again here.
     /// Returns whether it rebuilt.
     pub fn maintain(&mut self, positions: &mut [Vector<D>], bx: &SimulationBox<D>) -> Result<bool> {
+        self.maintain_with(positions, bx, |_, _| {})
+    }
+
+    /// [`maintain`](Self::maintain), calling `before_rebuild` with the list and the positions
+    /// as they are (not yet wrapped) when it is about to rebuild: for what must be summed
+    /// over the rows the last evaluation used (an observable kept for a sample).
+    pub fn maintain_with(
+        &mut self,
+        positions: &mut [Vector<D>],
+        bx: &SimulationBox<D>,
+        before_rebuild: impl FnOnce(&Self, &[Vector<D>]),
+    ) -> Result<bool> {
         let moved = self.max_displacement(positions);
         let growth = (moved - self.last_displacement).max(0.0);
         self.last_displacement = moved;
         if !self.built || self.built_unwrapped || moved + 1.5 * growth > 0.5 * self.skin {
+            before_rebuild(self, positions);
             positions.par_iter_mut().for_each(|x| bx.wrap(x));
             self.build(positions, bx)?;
             self.built_unwrapped = false;

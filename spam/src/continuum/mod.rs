@@ -60,7 +60,7 @@ use isomorph_core::pairs::{density_sum, ordered_sum};
 use isomorph_core::state::ParticleState;
 use isomorph_core::{CoreError, Result, Vector};
 
-use pair_terms::{Terms, Work};
+use pair_terms::{Cloud, Terms, Work};
 use shifting::Shifter;
 use walls::Ghosts;
 
@@ -81,6 +81,22 @@ pub struct ContinuumEngine<const D: usize, E: ThermalEos, K: WeightFunction> {
     addons: AddOns<D, K>,
     shifter: Shifter<D>,
     clock: TermClock,
+    virial: VirialState,
+}
+
+/// Where the per-particle virial of the last evaluation stands. It is an observable, so a
+/// step does not sum it: [`observe`](Dynamics::observe) does, from the list, positions and
+/// work arrays that evaluation used, unless the end of the step is about to change them (a
+/// shift, or a rebuild that wraps the positions and reorders the rows), which sums it first.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+enum VirialState {
+    /// No rates evaluated yet (a resumed run observes before its first step).
+    #[default]
+    NoEvaluation,
+    /// Rates evaluated, their virial not summed.
+    Pending,
+    /// The virial of the last evaluation is in `work.virial`.
+    Summed,
 }
 
 impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> {
@@ -127,6 +143,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
             addons: AddOns::none(),
             shifter: Shifter::default(),
             clock: TermClock::default(),
+            virial: VirialState::NoEvaluation,
         })
     }
 
@@ -363,6 +380,26 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> 
     }
 }
 
+impl<const D: usize, E: ThermalEos, K: WeightFunction> ContinuumEngine<D, E, K> {
+    /// Sums the last evaluation's virial if it is pending: over the wall images' list and
+    /// copy of the state when there are image walls (which the list upkeep leaves alone),
+    /// else over the engine's list and `state`, which must hold the positions that
+    /// evaluation read.
+    fn settle_virial(&mut self, state: &ParticleState<D>) {
+        if self.virial != VirialState::Pending {
+            return;
+        }
+        let inert = self.heat_is_inert();
+        let n = state.len();
+        let Self { kernel, neighbourhood, work, walls, ghosts, physics, .. } = self;
+        match (walls.as_ref(), ghosts.as_deref()) {
+            (Some(_), Some(g)) => work.run_pair_virial(kernel, &g.list, Cloud::of(&g.state), physics, inert, n),
+            _ => work.run_pair_virial(kernel, &neighbourhood.list, Cloud::of(state), physics, inert, n),
+        }
+        self.virial = VirialState::Summed;
+    }
+}
+
 impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for ContinuumEngine<D, E, K> {
     fn compute_rates(&mut self, state: &mut ParticleState<D>, rates: &mut Rates<D>) -> Result<()> {
         let start = std::time::Instant::now();
@@ -478,6 +515,7 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
             }
         }
         self.sync_inert_heat(state);
+        self.virial = VirialState::Pending;
         self.clock.lap("gravity, drag and totals", start);
         Ok(())
     }
@@ -491,7 +529,22 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
                 state.positions.iter().zip(&state.masses).map(|(x, m)| -m * g.dot(x)).collect();
             potential += ordered_sum(&gravitational);
         }
-        let virial: Vec<f64> = self.work.terms.iter().zip(&state.masses).map(|(t, m)| t.virial * m).collect();
+        if self.virial == VirialState::NoEvaluation {
+            // A resumed run observes before its first step evaluates any rates (they come
+            // from the checkpoint): the pair terms' inputs are evaluated here, on a copy, so
+            // that the state the step starts from stays as it was (prepared first, as the
+            // first evaluation would prepare it).
+            if !self.prepared {
+                self.prepare(state)?;
+            }
+            let mut copy = state.clone();
+            let mut rates = Rates::new(state.len(), true);
+            self.compute_rates(&mut copy, &mut rates)?;
+            self.settle_virial(&copy);
+        } else {
+            self.settle_virial(state);
+        }
+        let virial: Vec<f64> = self.work.virial.iter().zip(&state.masses).map(|(w, m)| w * m).collect();
         let mut evaluation = Evaluation { potential_energy: potential, virial: ordered_sum(&virial) };
         if !self.addons.is_empty() {
             // Over reals and images (the last evaluation's), counting the reals' share.
@@ -606,9 +659,28 @@ impl<const D: usize, E: ThermalEos, K: WeightFunction> Dynamics<D> for Continuum
     /// Particle shifting if it is on, then the walls, wrapping and list upkeep.
     fn end_of_step(&mut self, state: &mut ParticleState<D>) -> Result<()> {
         if let Some(diffusivity) = self.physics.shifting {
+            // The shift moves the particles the evaluation's virial is of: it is summed first.
+            self.settle_virial(state);
             self.shift(state, diffusivity)?;
         }
-        self.neighbourhood.end_of_step(state)
+        if self.walls.is_some() || self.virial != VirialState::Pending {
+            return self.neighbourhood.end_of_step(state);
+        }
+        // A rebuild wraps the positions and reorders the rows: the virial is summed first,
+        // over the list and positions the evaluation read (only at a rebuild, about every
+        // few tens of steps).
+        self.neighbourhood.apply_walls(state)?;
+        let inert = self.heat_is_inert();
+        let n = state.len();
+        let Self { kernel, neighbourhood, work, physics, virial, .. } = self;
+        let ParticleState { positions, velocities, masses, density, .. } = state;
+        let (list, bx) = (&mut neighbourhood.list, &neighbourhood.bx);
+        list.maintain_with(positions, bx, |list, positions| {
+            let cloud = Cloud { positions, velocities, masses, density };
+            work.run_pair_virial(kernel, list, cloud, physics, inert, n);
+            *virial = VirialState::Summed;
+        })?;
+        Ok(())
     }
 
     fn term_seconds(&self) -> Vec<(&'static str, f64)> {

@@ -15,12 +15,12 @@ use std::ops::AddAssign;
 
 use super::physics::{ContinuumPhysics, PressureForce};
 
-/// What the main pair loop accumulates per particle.
+/// What the main pair loop accumulates per particle: only what the integrator needs (the
+/// virial, an observable, has a pass of its own, [`Work::run_pair_virial`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Terms<const D: usize> {
     pub(super) acceleration: Vector<D>,
     pub(super) energy_rate: f64,
-    pub(super) virial: f64,
 }
 
 impl<const D: usize> AddAssign for Terms<D> {
@@ -28,14 +28,13 @@ impl<const D: usize> AddAssign for Terms<D> {
     fn add_assign(&mut self, o: Self) {
         self.acceleration += o.acceleration;
         self.energy_rate += o.energy_rate;
-        self.virial += o.virial;
     }
 }
 
 impl<const D: usize> PairSum for Terms<D> {
     #[inline(always)]
     fn zero() -> Self {
-        Self { acceleration: Vector::<D>::zeros(), energy_rate: 0.0, virial: 0.0 }
+        Self { acceleration: Vector::<D>::zeros(), energy_rate: 0.0 }
     }
 }
 
@@ -117,6 +116,12 @@ pub(super) struct Work<const D: usize> {
     /// Filled only when the artificial viscosity is on.
     pub(super) sound_speed: Vec<f64>,
     pub(super) terms: Vec<Terms<D>>,
+    /// The per-particle virial `(1/2) sum_j d_ij . a_ij` of the last evaluation's pair terms
+    /// (for a full list with wall images, the reals' rows only).
+    pub(super) virial: Vec<f64>,
+    /// The velocities the last evaluation's pair terms read, kept for its virial when the
+    /// acceleration depends on them (the one-pass and the artificial viscosity).
+    rate_velocities: Vec<Vector<D>>,
     /// The main pair loop's per-particle inputs side by side, for the half-list pairs of
     /// Hoover's symmetric form with an energy equation (see [`Node`]).
     nodes: Vec<Node<D>>,
@@ -124,6 +129,26 @@ pub(super) struct Work<const D: usize> {
     /// pairs were evaluated once for both ends (the reference those must match bit for bit).
     #[cfg(test)]
     per_end: bool,
+}
+
+/// What the main pair loop reads of the particles (a state's, or a copy's with wall images).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Cloud<'s, const D: usize> {
+    pub(super) positions: &'s [Vector<D>],
+    pub(super) velocities: &'s [Vector<D>],
+    pub(super) masses: &'s [f64],
+    pub(super) density: &'s [f64],
+}
+
+impl<'s, const D: usize> Cloud<'s, D> {
+    pub(super) fn of(state: &'s ParticleState<D>) -> Self {
+        Self {
+            positions: &state.positions,
+            velocities: &state.velocities,
+            masses: &state.masses,
+            density: &state.density,
+        }
+    }
 }
 
 /// One particle's inputs to a half-list pair of the symmetric form, side by side: a
@@ -326,7 +351,10 @@ impl<const D: usize> Work<D> {
         }
     }
 
-    /// The main pair loop, monomorphised per combination of terms.
+    /// The main pair loop, monomorphised per combination of terms: the accelerations and
+    /// energy rates of `cloud` into `terms`, or (`virial`) the per-particle virial of the last
+    /// such pass into `virial` (see [`run_pair_virial`](Self::run_pair_virial)).
+    #[allow(clippy::too_many_arguments)]
     fn pair_terms<
         const VISCOUS: u8,
         const HEAT: u8,
@@ -338,33 +366,45 @@ impl<const D: usize> Work<D> {
         &mut self,
         kernel: &K,
         list: &NeighbourList<D>,
-        state: &ParticleState<D>,
+        cloud: Cloud<'_, D>,
         coefficients: PairCoefficients,
         rows: usize,
+        virial: bool,
     ) {
-        let rows = summed_rows(list, rows, state.len());
+        let n = cloud.positions.len();
+        let rows = summed_rows(list, rows, n);
         let (a2, b2) = coefficients.one_pass;
         let (alpha, beta, hs, eps_hs2) = coefficients.artificial;
-        let packed =
-            list.kind() == ListKind::Half && Pair::<D, K>::symmetric::<VISCOUS, HEAT, ARTIFICIAL, DIFFERENCE>();
-        self.nodes.clear();
-        if packed && !INERT {
-            let n = state.len();
-            let (s, q) = (&self.stress_over_rho2, &self.flux_over_rho2);
-            self.nodes.extend((0..n).map(|k| Node {
-                v: state.velocities[k],
-                m: state.masses[k],
-                p: self.pressure_over_rho2[k],
-                s: if VISCOUS == VISCOUS_TWO_PASS { s[k] } else { Matrix::<D>::zeros() },
-                q: if HEAT == HEAT_TWO_PASS { q[k] } else { Vector::<D>::zeros() },
-            }));
+        // Only the one-pass viscosity and the artificial viscosity put v_i - v_j into the
+        // acceleration: the virial pass reads the velocities the rates were evaluated at (the
+        // integrator has moved the state's on since).
+        let velocity_forces = VISCOUS == VISCOUS_ONE_PASS || ARTIFICIAL;
+        if !virial {
+            let packed =
+                list.kind() == ListKind::Half && Pair::<D, K>::symmetric::<VISCOUS, HEAT, ARTIFICIAL, DIFFERENCE>();
+            self.nodes.clear();
+            if packed && !INERT {
+                let (s, q) = (&self.stress_over_rho2, &self.flux_over_rho2);
+                self.nodes.extend((0..n).map(|k| Node {
+                    v: cloud.velocities[k],
+                    m: cloud.masses[k],
+                    p: self.pressure_over_rho2[k],
+                    s: if VISCOUS == VISCOUS_TWO_PASS { s[k] } else { Matrix::<D>::zeros() },
+                    q: if HEAT == HEAT_TWO_PASS { q[k] } else { Vector::<D>::zeros() },
+                }));
+            }
+            if velocity_forces {
+                self.rate_velocities.clear();
+                self.rate_velocities.extend_from_slice(cloud.velocities);
+            }
         }
+        let v = if virial && velocity_forces { &self.rate_velocities[..] } else { cloud.velocities };
         let pair = Pair {
             kernel,
             nodes: &self.nodes,
-            m: &state.masses,
-            v: &state.velocities,
-            rho: &state.density,
+            m: cloud.masses,
+            v,
+            rho: cloud.density,
             p: &self.pressure_over_rho2,
             s: &self.stress_over_rho2,
             q: &self.flux_over_rho2,
@@ -383,13 +423,58 @@ impl<const D: usize> Work<D> {
         // A type rather than a closure: the compiler left a closure's body as a call per
         // entry (about a third of the loop's time went to the call).
         let flagged = Flagged::<'_, '_, D, K, VISCOUS, HEAT, ARTIFICIAL, INERT, DIFFERENCE>(&pair);
+        if virial {
+            self.virial.resize(n, 0.0);
+            let of = VirialOf(&flagged);
+            #[cfg(test)]
+            if self.per_end {
+                let term = |i, j, d: &Vector<D>, r2| of.term(i, j, d, r2);
+                sum_pair_terms(list, cloud.positions, term, &mut self.virial[..rows]);
+                return;
+            }
+            sum_pair_term(list, cloud.positions, &of, &mut self.virial[..rows]);
+            return;
+        }
         #[cfg(test)]
         if self.per_end {
             let term = |i, j, d: &Vector<D>, r2| flagged.term(i, j, d, r2);
-            sum_pair_terms(list, &state.positions, term, &mut self.terms[..rows]);
+            sum_pair_terms(list, cloud.positions, term, &mut self.terms[..rows]);
             return;
         }
-        sum_pair_term(list, &state.positions, &flagged, &mut self.terms[..rows]);
+        sum_pair_term(list, cloud.positions, &flagged, &mut self.terms[..rows]);
+    }
+}
+
+/// The virial `(1/2) d . a_ij` of each end of a main pair term (`d = x_i - x_j`, `a_ij` the
+/// term's acceleration), as [`PairTerm`]: summed in the rows' order, the bits the main loop
+/// gave when it summed the virial beside the accelerations (each end's acceleration is the
+/// same arithmetic on the same values, and the dot is the one it took). What only the
+/// energy rate needs is left for the compiler to drop.
+struct VirialOf<'f, P>(&'f P);
+
+impl<const D: usize, P: PairTerm<D, Value = Terms<D>>> PairTerm<D> for VirialOf<'_, P> {
+    type Value = f64;
+
+    #[inline(always)]
+    fn term(&self, i: usize, j: usize, d: &Vector<D>, r2: f64) -> f64 {
+        0.5 * d.dot(&self.0.term(i, j, d, r2).acceleration)
+    }
+
+    #[inline(always)]
+    fn both(&self, i: usize, j: usize, d: &Vector<D>, r2: f64) -> (f64, f64) {
+        let (to_i, to_j) = self.0.both(i, j, d, r2);
+        (0.5 * d.dot(&to_i.acceleration), 0.5 * (-d).dot(&to_j.acceleration))
+    }
+
+    #[inline(always)]
+    fn radial(&self, r2: f64) -> f64 {
+        self.0.radial(r2)
+    }
+
+    #[inline(always)]
+    fn both_radial(&self, i: usize, j: usize, d: &Vector<D>, r2: f64, radial: f64) -> (f64, f64) {
+        let (to_i, to_j) = self.0.both_radial(i, j, d, r2, radial);
+        (0.5 * d.dot(&to_i.acceleration), 0.5 * (-d).dot(&to_j.acceleration))
     }
 }
 
@@ -550,7 +635,7 @@ impl<const D: usize, K: WeightFunction> Pair<'_, D, K> {
         };
         if INERT {
             // No energy equation: the density fixes e (the offsets are constant).
-            return Terms { acceleration, energy_rate: 0.0, virial: 0.5 * d.dot(&acceleration) };
+            return Terms { acceleration, energy_rate: 0.0 };
         }
         let dv = v[i] - v[j];
         // The difference form's work is p_i d(rho_i)/dt (each particle's own pressure
@@ -586,7 +671,7 @@ impl<const D: usize, K: WeightFunction> Pair<'_, D, K> {
             // in m_i de_i, so the heat a pair exchanges is conserved.
             energy_rate += kappa2 * mj * w_over_r * (temperature[i] - temperature[j]) / (rho[i] * rho[j]);
         }
-        Terms { acceleration, energy_rate, virial: 0.5 * d.dot(&acceleration) }
+        Terms { acceleration, energy_rate }
     }
 }
 
@@ -621,10 +706,7 @@ impl<const D: usize, K: WeightFunction> Pair<'_, D, K> {
             let pp = p[i] + p[j];
             let acc_i = g * (-(mj * pp));
             let acc_j = gn * (-(mi * pp));
-            return (
-                Terms { acceleration: acc_i, energy_rate: 0.0, virial: 0.5 * d.dot(&acc_i) },
-                Terms { acceleration: acc_j, energy_rate: 0.0, virial: 0.5 * dn.dot(&acc_j) },
-            );
+            return (Terms { acceleration: acc_i, energy_rate: 0.0 }, Terms { acceleration: acc_j, energy_rate: 0.0 });
         }
         let (a, b) = (&self.nodes[i], &self.nodes[j]);
         let (mi, mj) = (a.m, b.m);
@@ -650,10 +732,7 @@ impl<const D: usize, K: WeightFunction> Pair<'_, D, K> {
             er_i -= mj * flux.dot(&g);
             er_j -= mi * flux.dot(&gn);
         }
-        (
-            Terms { acceleration: acc_i, energy_rate: er_i, virial: 0.5 * d.dot(&acc_i) },
-            Terms { acceleration: acc_j, energy_rate: er_j, virial: 0.5 * dn.dot(&acc_j) },
-        )
+        (Terms { acceleration: acc_i, energy_rate: er_i }, Terms { acceleration: acc_j, energy_rate: er_j })
     }
 }
 
@@ -691,7 +770,8 @@ fn well_conditioned_inverse<const D: usize>(b: &Matrix<D>) -> Option<Matrix<D>> 
 }
 
 impl<const D: usize> Work<D> {
-    /// Picks the monomorphised main loop once, outside the pair loop.
+    /// The accelerations and energy rates of `state`'s first `rows` particles into `terms`
+    /// (sized by the caller), the main loop picked once, outside the pair loop.
     pub(super) fn run_pair_terms<K: WeightFunction>(
         &mut self,
         kernel: &K,
@@ -700,6 +780,38 @@ impl<const D: usize> Work<D> {
         physics: &ContinuumPhysics<D>,
         inert: bool,
         rows: usize,
+    ) {
+        self.dispatch(kernel, list, Cloud::of(state), physics, inert, rows, false);
+    }
+
+    /// The per-particle virial of the last [`run_pair_terms`](Self::run_pair_terms) into
+    /// `virial`: the same loop over the same list, positions and work arrays (so the same
+    /// accelerations, bit for bit, and the bits of the virial the loop once summed beside
+    /// them), with the velocities that pass read where the acceleration depends on them.
+    /// `cloud` must hold the positions, masses and densities that pass read.
+    pub(super) fn run_pair_virial<K: WeightFunction>(
+        &mut self,
+        kernel: &K,
+        list: &NeighbourList<D>,
+        cloud: Cloud<'_, D>,
+        physics: &ContinuumPhysics<D>,
+        inert: bool,
+        rows: usize,
+    ) {
+        self.dispatch(kernel, list, cloud, physics, inert, rows, true);
+    }
+
+    /// Picks the monomorphised main loop once, outside the pair loop.
+    #[allow(clippy::too_many_arguments)]
+    fn dispatch<K: WeightFunction>(
+        &mut self,
+        kernel: &K,
+        list: &NeighbourList<D>,
+        cloud: Cloud<'_, D>,
+        physics: &ContinuumPhysics<D>,
+        inert: bool,
+        rows: usize,
+        virial: bool,
     ) {
         let mut coefficients = PairCoefficients::default();
         let viscous = match physics.viscosity {
@@ -723,7 +835,7 @@ impl<const D: usize> Work<D> {
             }
             Some(_) => HEAT_TWO_PASS,
         };
-        let args = (kernel, list, state, heat, coefficients, physics, rows);
+        let args = (kernel, list, cloud, heat, coefficients, physics, rows, virial);
         match (viscous, physics.pressure) {
             (VISCOUS_TWO_PASS, PressureForce::Symmetric) => {
                 self.pair_terms_heat::<VISCOUS_TWO_PASS, false, K>(args, false)
@@ -745,41 +857,35 @@ impl<const D: usize> Work<D> {
     #[allow(clippy::type_complexity)]
     fn pair_terms_heat<const VISCOUS: u8, const DIFFERENCE: bool, K: WeightFunction>(
         &mut self,
-        (kernel, list, state, heat, coefficients, physics, rows): (
+        (kernel, list, cloud, heat, coefficients, physics, rows, virial): (
             &K,
             &NeighbourList<D>,
-            &ParticleState<D>,
+            Cloud<'_, D>,
             u8,
             PairCoefficients,
             &ContinuumPhysics<D>,
             usize,
+            bool,
         ),
         inert: bool,
     ) {
         let c = coefficients;
         let artificial = physics.artificial_viscosity.is_some();
+        let (k, l, x, r, w) = (kernel, list, cloud, rows, virial);
         match (heat, artificial) {
             (HEAT_OFF, false) if inert => {
-                self.pair_terms::<VISCOUS, HEAT_OFF, false, true, DIFFERENCE, K>(kernel, list, state, c, rows)
+                self.pair_terms::<VISCOUS, HEAT_OFF, false, true, DIFFERENCE, K>(k, l, x, c, r, w)
             }
-            (HEAT_OFF, false) => {
-                self.pair_terms::<VISCOUS, HEAT_OFF, false, false, DIFFERENCE, K>(kernel, list, state, c, rows)
-            }
-            (HEAT_OFF, true) => {
-                self.pair_terms::<VISCOUS, HEAT_OFF, true, false, DIFFERENCE, K>(kernel, list, state, c, rows)
-            }
+            (HEAT_OFF, false) => self.pair_terms::<VISCOUS, HEAT_OFF, false, false, DIFFERENCE, K>(k, l, x, c, r, w),
+            (HEAT_OFF, true) => self.pair_terms::<VISCOUS, HEAT_OFF, true, false, DIFFERENCE, K>(k, l, x, c, r, w),
             (HEAT_TWO_PASS, false) => {
-                self.pair_terms::<VISCOUS, HEAT_TWO_PASS, false, false, DIFFERENCE, K>(kernel, list, state, c, rows)
+                self.pair_terms::<VISCOUS, HEAT_TWO_PASS, false, false, DIFFERENCE, K>(k, l, x, c, r, w)
             }
             (HEAT_TWO_PASS, true) => {
-                self.pair_terms::<VISCOUS, HEAT_TWO_PASS, true, false, DIFFERENCE, K>(kernel, list, state, c, rows)
+                self.pair_terms::<VISCOUS, HEAT_TWO_PASS, true, false, DIFFERENCE, K>(k, l, x, c, r, w)
             }
-            (_, false) => {
-                self.pair_terms::<VISCOUS, HEAT_ONE_PASS, false, false, DIFFERENCE, K>(kernel, list, state, c, rows)
-            }
-            (_, true) => {
-                self.pair_terms::<VISCOUS, HEAT_ONE_PASS, true, false, DIFFERENCE, K>(kernel, list, state, c, rows)
-            }
+            (_, false) => self.pair_terms::<VISCOUS, HEAT_ONE_PASS, false, false, DIFFERENCE, K>(k, l, x, c, r, w),
+            (_, true) => self.pair_terms::<VISCOUS, HEAT_ONE_PASS, true, false, DIFFERENCE, K>(k, l, x, c, r, w),
         }
     }
 }
@@ -815,15 +921,19 @@ mod tests {
         (state, list, work, kernel)
     }
 
-    /// The bits of every particle's pair terms (acceleration, energy rate, virial).
+    /// The bits of every particle's pair terms (acceleration, energy rate).
     fn terms_bits<const D: usize>(t: &[Terms<D>]) -> Vec<u64> {
         t.iter()
             .flat_map(|t| {
                 let mut b: Vec<u64> = t.acceleration.iter().map(|v| v.to_bits()).collect();
-                b.extend([t.energy_rate.to_bits(), t.virial.to_bits()]);
+                b.push(t.energy_rate.to_bits());
                 b
             })
             .collect()
+    }
+
+    fn scalar_bits(x: &[f64]) -> Vec<u64> {
+        x.iter().map(|v| v.to_bits()).collect()
     }
 
     fn bits<const D: usize>(m: &[Matrix<D>]) -> Vec<u64> {
@@ -865,10 +975,15 @@ mod tests {
         work.heat_flux_from_gradient(&state, 0.2);
         work.terms = vec![Terms::zero(); n];
         work.run_pair_terms(&kernel, &list, &state, &physics, false, n);
-        let whole = work.terms.clone();
+        work.run_pair_virial(&kernel, &list, Cloud::of(&state), &physics, false, n);
+        let (whole, whole_virial) = (work.terms.clone(), work.virial.clone());
         work.terms = vec![Terms::zero(); n];
         work.run_pair_terms(&kernel, &list, &state, &physics, false, rows);
+        work.virial = vec![0.0; n];
+        work.run_pair_virial(&kernel, &list, Cloud::of(&state), &physics, false, rows);
         assert_eq!(terms_bits(&work.terms[..rows]), terms_bits(&whole[..rows]), "{D}D pair terms, first rows");
+        assert_eq!(scalar_bits(&work.virial[..rows]), scalar_bits(&whole_virial[..rows]), "{D}D virial, first rows");
+        assert!(work.virial[rows..].iter().all(|&w| w == 0.0), "{D}D virial rows past the first are not summed");
         assert!(work.terms[rows..].iter().all(|t| *t == Terms::zero()), "{D}D rows past the first are not summed");
         assert!(whole[rows..].iter().all(|t| t.acceleration.norm() > 0.0), "{D}D the whole sum reaches them");
     }
@@ -936,11 +1051,23 @@ mod tests {
                 }
                 work.terms = vec![Terms::zero(); n];
                 work.run_pair_terms(&kernel, &list, &state, &physics, inert, n);
-                out.push((gradients, terms_bits(&work.terms)));
+                work.run_pair_virial(&kernel, &list, Cloud::of(&state), &physics, inert, n);
+                let virial = scalar_bits(&work.virial);
+                // The virial pass reads the velocities the rates pass read, whatever the
+                // state's are by then.
+                let mut moved = state.clone();
+                moved.velocities.iter_mut().for_each(|v| *v *= 3.0);
+                work.run_pair_virial(&kernel, &list, Cloud::of(&moved), &physics, inert, n);
+                assert_eq!(scalar_bits(&work.virial), virial, "{D}D case {k}: the virial of the rates' velocities");
+                out.push((gradients, terms_bits(&work.terms), virial));
             }
             assert!(out[0].1.iter().any(|&b| b != 0), "{D}D case {k}: terms nonzero");
+            assert!(out[0].2.iter().any(|&b| b != 0), "{D}D case {k}: virial nonzero");
             assert_eq!(out[0].0, out[1].0, "{D}D case {k}: gradients");
             assert_eq!(out[0].1, out[1].1, "{D}D case {k}: pair terms");
+            // End by end, each end's (1/2) d . a_ij in the rows' order: as the pair loop
+            // summed the virial beside the accelerations.
+            assert_eq!(out[0].2, out[1].2, "{D}D case {k}: virial");
         }
     }
 
